@@ -1,0 +1,33 @@
+#pragma once
+/// @file
+/// @brief The `service:` and `dds:` sections every service's YAML file starts with.
+
+#include <filesystem>
+#include <string>
+
+#include "evfuse/config/document.hpp"
+#include "evfuse/core/time.hpp"
+
+namespace evfuse::config {
+
+/// @brief `service:` — identity, logging and health reporting of one process.
+struct ServiceSection {
+  std::string name;               ///< Instance name reported on evfuse/health.
+  std::string log_level;          ///< trace|debug|info|warn|error|critical|off
+  Nanoseconds health_period{};    ///< Period of evfuse/health samples (`health_period_s`).
+
+  static ServiceSection from_yaml(const Node& n);
+  void validate(Issues& issues, const std::string& prefix) const;
+};
+
+/// @brief `dds:` — which Fast DDS domain, XML profile file and participant profile to use.
+struct DdsSection {
+  int domain_id = 0;
+  std::filesystem::path profiles_file;  ///< Relative paths resolve against the YAML file.
+  std::string participant_profile;
+
+  static DdsSection from_yaml(const Node& n);
+  void validate(Issues& issues, const std::string& prefix) const;
+};
+
+}  // namespace evfuse::config

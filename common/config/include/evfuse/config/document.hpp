@@ -1,0 +1,132 @@
+#pragma once
+/// @file
+/// @brief Strict YAML configuration: typed reads with key paths and line numbers, unknown keys
+/// rejected, and Params::validate() issues mapped back to the line they came from.
+///
+/// Every service reads one YAML file into a Params struct:
+/// @code
+///   struct Params {
+///     double rate_hz;
+///     static Params from_yaml(const config::Node& n) { return {n.get<double>("rate_hz")}; }
+///     config::Issues validate() const;
+///   };
+///   Result<Params> p = config::load<Params>("deploy/config/x.yaml");
+/// @endcode
+/// Defaults live in deploy/config/*.yaml, so every key is required.
+
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <yaml-cpp/yaml.h>
+
+#include "evfuse/core/result.hpp"
+#include "evfuse/core/time.hpp"
+
+namespace evfuse::config {
+
+/// @brief One problem found by Params::validate(): the full key path and what was expected.
+struct Issue {
+  std::string key;
+  std::string message;
+};
+/// @brief The result of Params::validate(); empty when valid.
+using Issues = std::vector<Issue>;
+
+/// @brief Thrown while reading a document; what() is the one-line "file:line: key 'k': msg".
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct DocumentState;
+
+/// @brief A map node of a document at a key path. Reads mark keys as known.
+class Node {
+ public:
+  Node(std::shared_ptr<DocumentState> doc, YAML::Node node, std::string path);
+
+  /// @brief Reads the required scalar `key` as T (bool, integers, double, std::string).
+  template <class T>
+  T get(std::string_view key) const;
+  /// @brief Reads a required sequence of scalars.
+  template <class T>
+  std::vector<T> get_list(std::string_view key) const;
+  /// @brief Reads a number of seconds (double, finite) as nanoseconds.
+  Nanoseconds get_seconds(std::string_view key) const;
+  /// @brief Reads a path; relative paths are resolved against the YAML file's folder.
+  std::filesystem::path get_path(std::string_view key) const;
+  /// @brief Returns the required map `key`.
+  Node section(std::string_view key) const;
+  /// @brief True when `key` is present (reading an optional section).
+  bool has(std::string_view key) const;
+  /// @brief Full dotted key path of this node ("" for the root).
+  const std::string& path() const { return path_; }
+  /// @brief Throws a ConfigError for `key` under this node.
+  [[noreturn]] void fail(std::string_view key, const std::string& message) const;
+
+ private:
+  YAML::Node child(std::string_view key) const;
+  std::string key_path(std::string_view key) const;
+
+  std::shared_ptr<DocumentState> doc_;
+  YAML::Node node_;
+  std::string path_;
+};
+
+/// @brief A parsed YAML file with its key -> line index.
+class Document {
+ public:
+  /// @brief Parses `file`; errors name the file and line.
+  static Result<Document> open(const std::filesystem::path& file);
+  /// @brief Parses YAML text, reported as `display_name`.
+  static Result<Document> parse(const std::string& text, const std::string& display_name,
+                                const std::filesystem::path& base_dir = {});
+
+  /// @brief The root map.
+  Node root() const;
+  /// @brief Throws ConfigError for the first key that no read touched.
+  void check_unknown_keys() const;
+  /// @brief Formats a validation issue as "file:line: key 'k': message".
+  std::string format(const Issue& issue) const;
+
+ private:
+  explicit Document(std::shared_ptr<DocumentState> state) : state_(std::move(state)) {}
+  std::shared_ptr<DocumentState> state_;
+};
+
+/// @brief Reads, checks and validates a Params struct from a document.
+template <class P>
+Result<P> load(const Result<Document>& doc) {
+  if (!doc.ok()) return doc.error();
+  try {
+    P params = P::from_yaml(doc.value().root());
+    doc.value().check_unknown_keys();
+    Issues issues = params.validate();
+    if (!issues.empty()) return Error{doc.value().format(issues.front())};
+    return params;
+  } catch (const ConfigError& e) {
+    return Error{e.what()};
+  }
+}
+
+/// @brief Reads, checks and validates a Params struct from a YAML file.
+template <class P>
+Result<P> load(const std::filesystem::path& file) {
+  return load<P>(Document::open(file));
+}
+
+/// @brief Appends an issue when `value` is not > 0.
+void require_positive(Issues& issues, const std::string& key, double value);
+/// @brief Appends an issue when `value` is outside [lo, hi].
+void require_range(Issues& issues, const std::string& key, double value, double lo, double hi);
+/// @brief Appends an issue when `value` is not one of `allowed`.
+void require_one_of(Issues& issues, const std::string& key, const std::string& value,
+                    const std::vector<std::string>& allowed);
+
+}  // namespace evfuse::config

@@ -1,0 +1,2 @@
+evfuse_add_common_library(evfuse_core src/time.cpp)
+target_link_libraries(evfuse_core PUBLIC Threads::Threads)

@@ -1,0 +1,40 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# @brief evfuse_add_test(NAME SOURCES ... LIBS ... [LABELS ...]) — one gtest executable.
+function(evfuse_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    EVFUSE_SHARED_DATA_DIR="${EVFUSE_SHARED_DATA_DIR}"
+    EVFUSE_SOURCE_DIR="${EVFUSE_SOURCE_ROOT}"
+    EVFUSE_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  evfuse_warnings(${name})
+  if(NOT T_LABELS)
+    set(T_LABELS unit)
+  endif()
+  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+endfunction()
+
+file(GLOB unit_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
+foreach(dir IN LISTS unit_dirs)
+  if(EXISTS ${dir}/CMakeLists.txt)
+    get_filename_component(module ${dir} NAME)
+    if(EVFUSE_COMMON_ONLY AND module MATCHES "^(dds|msgs|service|services|tools)$")
+      continue()
+    endif()
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(NOT EVFUSE_COMMON_ONLY)
+  add_subdirectory(integration)
+endif()
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(EVFUSE_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
+  add_subdirectory(fuzz)
+endif()
