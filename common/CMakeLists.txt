@@ -1,7 +1,11 @@
 # Pure libraries: no Fast DDS, no Aravis (enforced by evfuse_check_layers()).
 add_subdirectory(core)
 add_subdirectory(config)
+set(EVFUSE_SKIP_MODULES "" CACHE STRING "common/ modules to leave out (development only)")
 foreach(module io events vision calib detect fusion eval sim)
+  if(module IN_LIST EVFUSE_SKIP_MODULES)
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})
   endif()

@@ -35,3 +35,24 @@ TEST(ResultType, HoldsValueOrError) {
 }
 
 }  // namespace evfuse
+
+#include <vector>
+
+#include "evfuse/core/checksum.hpp"
+
+namespace evfuse {
+
+TEST(Checksum, DetectsSingleByteChangeAnywhere) {
+  std::vector<std::uint8_t> data(1000);
+  for (std::size_t i = 0; i < data.size(); ++i) data[i] = static_cast<std::uint8_t>(i * 7);
+  const std::uint64_t ref = checksum64(data);
+  EXPECT_EQ(ref, checksum64(data));
+  for (std::size_t pos : {0u, 31u, 32u, 500u, 999u}) {
+    auto copy = data;
+    copy[pos] ^= 1;
+    EXPECT_NE(checksum64(copy), ref) << pos;
+  }
+  EXPECT_NE(checksum64(std::span(data).first(999)), ref);
+}
+
+}  // namespace evfuse

@@ -1,0 +1,131 @@
+#pragma once
+/// @file
+/// @brief Typed DataWriter with zero-copy loans. QoS comes from an XML data_writer profile.
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+
+#include "evfuse/dds/participant.hpp"
+
+namespace evfuse::dds {
+
+/// @brief Publishes samples of the fastddsgen type `PubSubType::type` on one topic.
+template <class PubSubType>
+class Publisher {
+ public:
+  using Msg = typename PubSubType::type;
+
+  /// @brief A loaned sample in the writer's shared pool; discarded unless published.
+  class Loan {
+   public:
+    Loan(Loan&& o) noexcept : writer_(o.writer_), sample_(o.sample_) { o.sample_ = nullptr; }
+    Loan(const Loan&) = delete;
+    Loan& operator=(const Loan&) = delete;
+    Loan& operator=(Loan&&) = delete;
+    ~Loan() {
+      if (sample_ != nullptr) {
+        void* p = sample_;
+        writer_->discard_loan(p);
+      }
+    }
+    Msg& operator*() const { return *sample_; }
+    Msg* operator->() const { return sample_; }
+
+   private:
+    friend class Publisher;
+    Loan(eprosima::fastdds::dds::DataWriter* w, Msg* s) : writer_(w), sample_(s) {}
+    eprosima::fastdds::dds::DataWriter* writer_;
+    Msg* sample_;
+  };
+
+  /// @brief Creates the writer from `profile`; errors name the profile and topic.
+  static Result<Publisher> create(std::shared_ptr<Participant> participant,
+                                  const std::string& topic_name, const std::string& profile) {
+    namespace fdds = eprosima::fastdds::dds;
+    auto topic = participant->topic(topic_name, fdds::TypeSupport(new PubSubType()));
+    if (!topic) return topic.error();
+    fdds::DataWriterQos qos;
+    if (participant->publisher()->get_datawriter_qos_from_profile(profile, qos) !=
+        ReturnCode_t::RETCODE_OK) {
+      return Error{participant->profiles_file().string() + ": no data_writer profile '" + profile +
+                   "'"};
+    }
+    fdds::DataWriter* w = participant->publisher()->create_datawriter(*topic, qos);
+    if (w == nullptr) {
+      return Error{"cannot create DDS writer for '" + topic_name + "' with profile '" + profile +
+                   "'"};
+    }
+    return Publisher(std::move(participant), w);
+  }
+
+  Publisher(Publisher&&) noexcept = default;
+  Publisher& operator=(Publisher&&) noexcept = default;
+  ~Publisher() = default;
+
+  /// @brief Borrows a sample from the writer's pool (no initialisation); nullopt when the pool is
+  /// exhausted or the type is not plain (counted in loan_failures()).
+  std::optional<Loan> loan() {
+    void* sample = nullptr;
+    if (state_->writer->loan_sample(sample) != ReturnCode_t::RETCODE_OK) {
+      state_->loan_failures.fetch_add(1, std::memory_order_relaxed);
+      return std::nullopt;
+    }
+    return Loan(state_->writer, static_cast<Msg*>(sample));
+  }
+
+  /// @brief Publishes a loaned sample; the loan is consumed whether or not the write succeeds.
+  bool publish(Loan&& loan) {
+    Msg* s = loan.sample_;
+    loan.sample_ = nullptr;
+    if (state_->writer->write(s)) return true;
+    void* p = s;
+    state_->writer->discard_loan(p);
+    state_->write_failures.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+
+  /// @brief Publishes a copy of `msg` (for non-plain types such as health).
+  bool write(const Msg& msg) {
+    if (state_->writer->write(const_cast<Msg*>(&msg))) return true;
+    state_->write_failures.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+
+  /// @brief Number of matched readers.
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus st;
+    state_->writer->get_publication_matched_status(st);
+    return st.current_count;
+  }
+
+  std::uint64_t loan_failures() const { return state_->loan_failures.load(); }
+  std::uint64_t write_failures() const { return state_->write_failures.load(); }
+
+ private:
+  struct State {
+    std::shared_ptr<Participant> participant;
+    eprosima::fastdds::dds::DataWriter* writer = nullptr;
+    std::atomic<std::uint64_t> loan_failures{0};
+    std::atomic<std::uint64_t> write_failures{0};
+    ~State() {
+      if (writer != nullptr) participant->publisher()->delete_datawriter(writer);
+    }
+  };
+
+  Publisher(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* w)
+      : state_(std::make_unique<State>()) {
+    state_->participant = std::move(p);
+    state_->writer = w;
+  }
+
+  std::unique_ptr<State> state_;
+};
+
+}  // namespace evfuse::dds

@@ -1,0 +1,66 @@
+#include "evfuse/dds/participant.hpp"
+
+#include <set>
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+
+namespace evfuse::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+Status load_profiles(const std::filesystem::path& file) {
+  static std::mutex mutex;
+  static std::set<std::string> loaded;
+  std::lock_guard lock(mutex);
+  const std::string key = std::filesystem::absolute(file).lexically_normal().string();
+  if (loaded.count(key)) return {};
+  if (!std::filesystem::exists(file)) return Error{file.string() + ": DDS profile file not found"};
+  if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(key) !=
+      ReturnCode_t::RETCODE_OK) {
+    return Error{file.string() + ": Fast DDS rejected the XML profile file"};
+  }
+  loaded.insert(key);
+  return {};
+}
+
+Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOptions& options) {
+  if (Status s = load_profiles(options.profiles_file); !s) return s.error();
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  fdds::DomainParticipantQos qos;
+  if (factory->get_participant_qos_from_profile(options.profile, qos) != ReturnCode_t::RETCODE_OK) {
+    return Error{options.profiles_file.string() + ": no participant profile '" + options.profile +
+                 "'"};
+  }
+  qos.name(options.name);
+  std::shared_ptr<Participant> p(new Participant(options));
+  p->participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos);
+  if (p->participant_ == nullptr) {
+    return Error{"cannot create DDS participant with profile '" + options.profile + "'"};
+  }
+  p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  p->subscriber_ = p->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (p->publisher_ == nullptr || p->subscriber_ == nullptr) {
+    return Error{"cannot create DDS publisher/subscriber for profile '" + options.profile + "'"};
+  }
+  return p;
+}
+
+Participant::~Participant() {
+  if (participant_ == nullptr) return;
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Result<fdds::Topic*> Participant::topic(const std::string& name, fdds::TypeSupport type) {
+  std::lock_guard lock(mutex_);
+  if (auto it = topics_.find(name); it != topics_.end()) return it->second;
+  if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+    return Error{"cannot register DDS type '" + type.get_type_name() + "'"};
+  }
+  fdds::Topic* t = participant_->create_topic(name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (t == nullptr) return Error{"cannot create DDS topic '" + name + "'"};
+  topics_[name] = t;
+  return t;
+}
+
+}  // namespace evfuse::dds

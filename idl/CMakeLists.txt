@@ -1,0 +1,28 @@
+# @brief Generates C++ types from the IDL files at build time (never committed, never edited).
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+set(EVFUSE_IDL Header Image EventPacket Triggers Detections FusedObjects Extrinsic Health)
+set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
+set(gen_dir ${gen_root}/evfuse/msg)
+file(MAKE_DIRECTORY ${gen_dir})
+
+set(gen_sources "")
+foreach(name IN LISTS EVFUSE_IDL)
+  set(idl ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
+  set(outs ${gen_dir}/${name}.h ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.h
+           ${gen_dir}/${name}PubSubTypes.cxx)
+  add_custom_command(
+    OUTPUT ${outs}
+    COMMAND ${CMAKE_COMMAND} -DFASTDDSGEN=${FASTDDSGEN} -DIDL=${idl} -DOUT_DIR=${gen_dir}
+            -DIDL_DIR=${CMAKE_CURRENT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fastddsgen.cmake
+    DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
+            ${CMAKE_CURRENT_SOURCE_DIR}/run_fastddsgen.cmake
+    COMMENT "fastddsgen ${name}.idl"
+    VERBATIM)
+  list(APPEND gen_sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
+endforeach()
+
+add_library(evfuse_msgs STATIC ${gen_sources})
+add_library(evfuse::msgs ALIAS evfuse_msgs)
+target_include_directories(evfuse_msgs SYSTEM PUBLIC ${gen_root})
+target_link_libraries(evfuse_msgs PUBLIC fastcdr fastrtps)

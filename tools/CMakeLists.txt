@@ -1,0 +1,8 @@
+add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_dds_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(evfuse PRIVATE
+  EVFUSE_VERSION="${PROJECT_VERSION}"
+  EVFUSE_SOURCE_PROFILES="${EVFUSE_SOURCE_ROOT}/deploy/dds/evfuse_profiles.xml"
+  EVFUSE_INSTALLED_PROFILES="${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse/dds/evfuse_profiles.xml")
+evfuse_warnings(evfuse)
+install(TARGETS evfuse RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,18 @@
+#pragma once
+/// @file
+/// @brief Subcommands of the `evfuse` program. Each add_* registers its CLI11 subcommand and the
+/// code that runs it; the callback stores the process exit code in `exit_code`.
+
+#include <filesystem>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+namespace evfuse::cli {
+
+/// @brief The XML profile file: --profiles, $EVFUSE_DDS_PROFILES, the installed copy, the source.
+std::filesystem::path default_profiles();
+
+void add_bench(CLI::App& app, int& exit_code);
+
+}  // namespace evfuse::cli

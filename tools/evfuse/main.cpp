@@ -1,0 +1,28 @@
+#include <cstdlib>
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace evfuse::cli {
+
+std::filesystem::path default_profiles() {
+  if (const char* env = std::getenv("EVFUSE_DDS_PROFILES"); env != nullptr && *env != 0) return env;
+  if (std::filesystem::exists(EVFUSE_INSTALLED_PROFILES)) return EVFUSE_INSTALLED_PROFILES;
+  return EVFUSE_SOURCE_PROFILES;
+}
+
+}  // namespace evfuse::cli
+
+int main(int argc, char** argv) {
+  CLI::App app{"evfuse: event + RGB camera calibration and fusion for roadside perception"};
+  app.set_version_flag("--version", EVFUSE_VERSION);
+  app.require_subcommand(1);
+  int exit_code = 0;
+  evfuse::cli::add_bench(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
+}
