@@ -49,8 +49,16 @@ if(EVFUSE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+set(EVFUSE_CONFIG_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse)
+set(EVFUSE_DOC_DIR ${CMAKE_INSTALL_FULL_DOCDIR})
 install(DIRECTORY deploy/config deploy/dds DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/evfuse)
-install(DIRECTORY deploy/systemd/ DESTINATION lib/systemd/system FILES_MATCHING PATTERN "*.service"
-        PATTERN "*.target")
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+file(GLOB unit_templates ${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd/*.service.in)
+foreach(tmpl IN LISTS unit_templates)
+  get_filename_component(unit ${tmpl} NAME_WLE)
+  configure_file(${tmpl} ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} @ONLY)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} DESTINATION lib/systemd/system)
+endforeach()
+install(FILES deploy/systemd/evfuse.target DESTINATION lib/systemd/system)
 
 evfuse_check_layers()

@@ -15,7 +15,13 @@ function(evfuse_add_test name)
   if(NOT T_LABELS)
     set(T_LABELS unit)
   endif()
-  gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" DISCOVERY_TIMEOUT 60)
+  if(T_LABELS STREQUAL "integration")
+    # Multi-process runs compete for the 2 cores: run them one at a time, bounded.
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL TRUE TIMEOUT 120
+                         DISCOVERY_TIMEOUT 60)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 file(GLOB unit_dirs LIST_DIRECTORIES true ${CMAKE_CURRENT_SOURCE_DIR}/unit/*)
@@ -41,3 +47,9 @@ endif()
 if(EVFUSE_BUILD_FUZZERS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)
   add_subdirectory(fuzz)
 endif()
+
+add_test(NAME lint.include_layering
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes.sh ${EVFUSE_SOURCE_ROOT})
+add_test(NAME lint.clang_format
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_format.sh ${EVFUSE_SOURCE_ROOT})
+set_tests_properties(lint.include_layering lint.clang_format PROPERTIES LABELS lint)

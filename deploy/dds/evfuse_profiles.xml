@@ -36,6 +36,14 @@
     <rtps>
       <userTransports><transport_id>evfuse_shm</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
+      <builtin>
+        <discovery_config>
+          <!-- Re-announce every second: a missed initial announcement costs 1 s, not 3 s;
+               a crashed process is forgotten after 6 s. -->
+          <leaseDuration><sec>6</sec></leaseDuration>
+          <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+        </discovery_config>
+      </builtin>
     </rtps>
   </participant>
 

@@ -1,0 +1,11 @@
+# Bounded multi-process runs over real Fast DDS. Each test starts the real binaries.
+function(evfuse_add_integration_test name)
+  evfuse_add_test(${name} SOURCES ${name}.cpp LIBS evfuse_core nlohmann_json::nlohmann_json
+                  LABELS integration)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  add_dependencies(${name} evfuse ${ARGN})
+endfunction()
+
+evfuse_add_integration_test(test_dds_frames)
+evfuse_add_integration_test(test_service_lifecycle evfuse-health_monitor)
+evfuse_add_integration_test(test_config_errors evfuse-health_monitor)

@@ -32,9 +32,8 @@ void add_bench_dds(CLI::App& bench, int& exit_code) {
   cmd->callback([opts, profiles, as_json, &exit_code] {
     opts->profiles = profiles->empty() ? default_profiles() : std::filesystem::path(*profiles);
     opts->executable = self_executable();
-    auto report = dds::bench::run(*opts, [](const std::string& m) {
-      std::cerr << "bench dds: " << m << std::endl;
-    });
+    auto report = dds::bench::run(
+        *opts, [](const std::string& m) { std::cerr << "bench dds: " << m << std::endl; });
     if (!report) {
       std::cerr << "evfuse bench dds: " << report.error().message << "\n";
       exit_code = 1;

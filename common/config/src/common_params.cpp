@@ -6,7 +6,9 @@ ServiceSection ServiceSection::from_yaml(const Node& n) {
   ServiceSection s;
   s.name = n.get<std::string>("name");
   s.log_level = n.get<std::string>("log_level");
-  s.health_period = n.get_seconds("health_period_s");
+  const double rate = n.get<double>("health_rate_hz");
+  s.health_period = rate > 0 ? seconds_to_ns(1.0 / rate) : Nanoseconds::zero();
+  s.health_rate_hz = rate;
   return s;
 }
 
@@ -14,8 +16,7 @@ void ServiceSection::validate(Issues& issues, const std::string& prefix) const {
   if (name.empty()) issues.push_back({prefix + ".name", "expected a non-empty name"});
   require_one_of(issues, prefix + ".log_level", log_level,
                  {"trace", "debug", "info", "warn", "error", "critical", "off"});
-  require_positive(issues, prefix + ".health_period_s",
-                   std::chrono::duration<double>(health_period).count());
+  require_range(issues, prefix + ".health_rate_hz", health_rate_hz, 0.01, 100.0);
 }
 
 DdsSection DdsSection::from_yaml(const Node& n) {

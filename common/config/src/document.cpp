@@ -155,7 +155,7 @@ Nanoseconds Node::get_seconds(std::string_view key) const {
 std::filesystem::path Node::get_path(std::string_view key) const {
   std::filesystem::path p = get<std::string>(key);
   if (p.empty()) fail(key, "expected a path, got an empty string");
-  return p.is_absolute() ? p : doc_->base_dir / p;
+  return p.is_absolute() ? p : (doc_->base_dir / p).lexically_normal();
 }
 
 Node Node::section(std::string_view key) const {
@@ -165,8 +165,8 @@ Node Node::section(std::string_view key) const {
   return Node(doc_, c, key_path(key));
 }
 
-#define EVFUSE_INSTANTIATE(T)                                \
-  template T Node::get<T>(std::string_view) const;           \
+#define EVFUSE_INSTANTIATE(T)                      \
+  template T Node::get<T>(std::string_view) const; \
   template std::vector<T> Node::get_list<T>(std::string_view) const;
 EVFUSE_INSTANTIATE(bool)
 EVFUSE_INSTANTIATE(int)

@@ -77,7 +77,9 @@ Result<Subprocess> Subprocess::start(const std::vector<std::string>& argv,
 }
 
 Subprocess::Subprocess(Subprocess&& o) noexcept
-    : pid_(o.pid_), exit_code_(o.exit_code_), out_path_(std::move(o.out_path_)),
+    : pid_(o.pid_),
+      exit_code_(o.exit_code_),
+      out_path_(std::move(o.out_path_)),
       err_path_(std::move(o.err_path_)) {
   o.pid_ = -1;
 }

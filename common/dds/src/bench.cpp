@@ -37,7 +37,8 @@ Profiles profiles_for(const WorkerOptions& o) {
   }
   return o.stream == "frames"
              ? Profiles{"evfuse_udp_loopback", "bench_udp_writer", "bench_udp_reader"}
-             : Profiles{"evfuse_udp_loopback", "bench_udp_events_writer", "bench_udp_events_reader"};
+             : Profiles{"evfuse_udp_loopback", "bench_udp_events_writer",
+                        "bench_udp_events_reader"};
 }
 
 std::uint64_t pattern_word(std::uint64_t seq, std::uint64_t i) {
@@ -114,8 +115,8 @@ int publish(const WorkerOptions& o, std::shared_ptr<Participant> participant, co
     return 3;
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  const auto period = std::chrono::duration_cast<Clock::duration>(
-      std::chrono::duration<double>(1.0 / o.rate_hz));
+  const auto period =
+      std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(1.0 / o.rate_hz));
   const auto t0 = Clock::now();
   std::vector<int> per_second;
   int published = 0;
@@ -135,8 +136,10 @@ int publish(const WorkerOptions& o, std::shared_ptr<Participant> participant, co
   }
   const double elapsed = seconds_since(t0);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  json out = {{"role", "pub"},         {"published", published},
-              {"elapsed_s", elapsed},  {"rate_hz", published / elapsed},
+  json out = {{"role", "pub"},
+              {"published", published},
+              {"elapsed_s", elapsed},
+              {"rate_hz", published / elapsed},
               {"loan_failures", pub->loan_failures()},
               {"write_failures", pub->write_failures()},
               {"per_second", per_second}};
@@ -161,7 +164,7 @@ int subscribe(const WorkerOptions& o, std::shared_ptr<Participant> participant,
   while (static_cast<int>(seqs.size()) < o.count) {
     const double idle = got_any ? std::chrono::duration<double>(Clock::now() - last).count()
                                 : seconds_since(t_start);
-    if (idle > (got_any ? o.idle_timeout_s : o.match_timeout_s + 5)) break;
+    if (idle > (got_any ? o.idle_timeout_s : o.match_timeout_s + 1)) break;
     if (!sub->wait(std::chrono::milliseconds(100))) continue;
     auto batch = sub->take(8);
     for (std::size_t i = 0; i < batch->size(); ++i) {
@@ -209,7 +212,7 @@ double percentile(std::vector<double>& v, double q) {
 }
 
 int run_worker(const WorkerOptions& o) {
-  clean_stale_datasharing_segments();
+  clean_stale_shared_memory();
   const Profiles pr = profiles_for(o);
   auto participant = Participant::create(
       {o.domain, o.profiles, pr.participant, "evfuse-bench-" + o.role + "-" + o.transport});
@@ -230,15 +233,27 @@ namespace {
 
 Result<json> run_case(const BenchOptions& b, const std::string& stream,
                       const std::string& transport, int count, double rate) {
-  const std::string topic = "evfuse/bench/" + std::to_string(getpid()) + "/" + stream + "/" +
-                            transport;
+  const std::string topic =
+      "evfuse/bench/" + std::to_string(getpid()) + "/" + stream + "/" + transport;
   auto args = [&](const std::string& role) {
-    return std::vector<std::string>{b.executable,  "bench",        "dds-worker",
-                                    "--role",      role,           "--transport",
-                                    transport,     "--stream",     stream,
-                                    "--topic",     topic,          "--profiles",
-                                    b.profiles.string(), "--domain", std::to_string(b.domain),
-                                    "--count",     std::to_string(count), "--rate",
+    return std::vector<std::string>{b.executable,
+                                    "bench",
+                                    "dds-worker",
+                                    "--role",
+                                    role,
+                                    "--transport",
+                                    transport,
+                                    "--stream",
+                                    stream,
+                                    "--topic",
+                                    topic,
+                                    "--profiles",
+                                    b.profiles.string(),
+                                    "--domain",
+                                    std::to_string(b.domain),
+                                    "--count",
+                                    std::to_string(count),
+                                    "--rate",
                                     std::to_string(rate)};
   };
   auto sub = Subprocess::start(args("sub"));
@@ -250,10 +265,9 @@ Result<json> run_case(const BenchOptions& b, const std::string& stream,
   const auto pub_rc = pub->wait(limit);
   const auto sub_rc = sub->wait(std::chrono::milliseconds(20000));
   if (!pub_rc || *pub_rc != 0 || !sub_rc || *sub_rc != 0) {
-    return Error{stream + "/" + transport + " worker failed: pub=" +
-                 (pub_rc ? std::to_string(*pub_rc) : "timeout") +
-                 " sub=" + (sub_rc ? std::to_string(*sub_rc) : "timeout") + " " + pub->err() +
-                 sub->err()};
+    return Error{stream + "/" + transport +
+                 " worker failed: pub=" + (pub_rc ? std::to_string(*pub_rc) : "timeout") + " sub=" +
+                 (sub_rc ? std::to_string(*sub_rc) : "timeout") + " " + pub->err() + sub->err()};
   }
   try {
     return json{{"publisher", json::parse(pub->out())}, {"subscriber", json::parse(sub->out())}};
@@ -273,9 +287,8 @@ Result<json> run(const BenchOptions& b, const std::function<void(const std::stri
     double rate;
     std::size_t bytes;
   };
-  const Stream streams[] = {
-      {"frames", b.frames, b.frame_rate_hz, sizeof(msg::Image)},
-      {"events", b.packets, b.packet_rate_hz, sizeof(msg::EventPacket)}};
+  const Stream streams[] = {{"frames", b.frames, b.frame_rate_hz, sizeof(msg::Image)},
+                            {"events", b.packets, b.packet_rate_hz, sizeof(msg::EventPacket)}};
   for (const auto& s : streams) {
     if (s.count <= 0) continue;
     json entry = {{"sample_bytes", s.bytes}, {"rate_hz", s.rate}, {"count", s.count}};
@@ -291,8 +304,10 @@ Result<json> run(const BenchOptions& b, const std::function<void(const std::stri
     }
     const double zc = entry["zero_copy"]["latency_median_ms"];
     const double zc99 = entry["zero_copy"]["latency_p99_ms"];
-    entry["udp_over_zero_copy_median"] = zc > 0 ? entry["udp"]["latency_median_ms"].get<double>() / zc : 0.0;
-    entry["udp_over_zero_copy_p99"] = zc99 > 0 ? entry["udp"]["latency_p99_ms"].get<double>() / zc99 : 0.0;
+    entry["udp_over_zero_copy_median"] =
+        zc > 0 ? entry["udp"]["latency_median_ms"].get<double>() / zc : 0.0;
+    entry["udp_over_zero_copy_p99"] =
+        zc99 > 0 ? entry["udp"]["latency_p99_ms"].get<double>() / zc99 : 0.0;
     report[s.name] = entry;
   }
   report["corrupted_total"] = corrupted;

@@ -33,7 +33,8 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   }
   qos.name(options.name);
   std::shared_ptr<Participant> p(new Participant(options));
-  p->participant_ = factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos);
+  p->participant_ =
+      factory->create_participant(static_cast<fdds::DomainId_t>(options.domain_id), qos);
   if (p->participant_ == nullptr) {
     return Error{"cannot create DDS participant with profile '" + options.profile + "'"};
   }

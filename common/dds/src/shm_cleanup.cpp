@@ -1,5 +1,9 @@
 #include "evfuse/dds/shm_cleanup.hpp"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
 #include <cstdlib>
 #include <set>
 #include <system_error>
@@ -42,6 +46,26 @@ std::set<long> live_pid_low16() {
   return out;
 }
 
+bool lock_is_free(const std::filesystem::path& lock_file) {
+  const int fd = ::open(lock_file.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  ::close(fd);  // releases the lock
+  return free;
+}
+
+bool is_transport_lock(const std::string& n) {
+  if (n.size() < 12 || n.compare(0, 9, "fastrtps_") != 0 ||
+      n.compare(n.size() - 3, 3, "_el") != 0) {
+    return false;
+  }
+  const std::string id = n.substr(9, n.size() - 12);
+  if (id.compare(0, 4, "port") == 0) {
+    return id.size() > 4 && id.find_first_not_of("0123456789", 4) == std::string::npos;
+  }
+  return id.size() == 16 && id.find_first_not_of("0123456789abcdef") == std::string::npos;
+}
+
 }  // namespace
 
 long datasharing_segment_pid(const std::string& file_name) {
@@ -59,6 +83,31 @@ std::vector<std::string> clean_stale_datasharing_segments(const std::filesystem:
     if (pid < 0 || live.count(pid)) continue;
     if (std::filesystem::remove(e.path(), ec)) removed.push_back(e.path().string());
   }
+  return removed;
+}
+
+std::vector<std::string> clean_zombie_shm_transport_files(const std::filesystem::path& dir) {
+  std::vector<std::string> removed;
+  std::error_code ec;
+  std::vector<std::string> locks;
+  for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string n = e.path().filename().string();
+    if (is_transport_lock(n)) locks.push_back(n);
+  }
+  for (const auto& lock : locks) {
+    if (!lock_is_free(dir / lock)) continue;
+    const std::string base = lock.substr(0, lock.size() - 3);
+    for (const auto& f : {base, lock, "sem." + base + "_mutex"}) {
+      if (std::filesystem::remove(dir / f, ec)) removed.push_back((dir / f).string());
+    }
+  }
+  return removed;
+}
+
+std::vector<std::string> clean_stale_shared_memory(const std::filesystem::path& dir) {
+  auto removed = clean_stale_datasharing_segments(dir);
+  auto more = clean_zombie_shm_transport_files(dir);
+  removed.insert(removed.end(), more.begin(), more.end());
   return removed;
 }
 

@@ -99,7 +99,8 @@ TEST(PubSub, CalibrationReachesLateJoiners) {
   auto part = make_participant();
   ASSERT_TRUE(part);
   const auto topic = unique_topic("extrinsic");
-  auto pub = Publisher<msg::ExtrinsicCalibrationPubSubType>::create(part, topic, "calibration_writer");
+  auto pub =
+      Publisher<msg::ExtrinsicCalibrationPubSubType>::create(part, topic, "calibration_writer");
   ASSERT_TRUE(pub.ok());
   msg::ExtrinsicCalibration c;
   c.transform({2, 0, 10, 0, 2, 20, 0, 0, 1});
@@ -131,7 +132,7 @@ TEST(PubSub, NonPlainHealthIsWrittenByCopy) {
   ASSERT_TRUE(sub->wait(std::chrono::seconds(2)));
   auto batch = sub->take();
   ASSERT_EQ(batch->size(), 1u);
-  EXPECT_EQ((*batch)[0].service(), "camera_1");
+  EXPECT_EQ((*batch)[0].service().to_string(), "camera_1");
   EXPECT_DOUBLE_EQ((*batch)[0].rate_hz(), 49.5);
 }
 

@@ -12,9 +12,10 @@ namespace evfuse::config {
 
 /// @brief `service:` — identity, logging and health reporting of one process.
 struct ServiceSection {
-  std::string name;               ///< Instance name reported on evfuse/health.
-  std::string log_level;          ///< trace|debug|info|warn|error|critical|off
-  Nanoseconds health_period{};    ///< Period of evfuse/health samples (`health_period_s`).
+  std::string name;             ///< Instance name reported on evfuse/health.
+  std::string log_level;        ///< trace|debug|info|warn|error|critical|off
+  double health_rate_hz = 0;    ///< Rate of evfuse/health samples, Hz (`health_rate_hz`).
+  Nanoseconds health_period{};  ///< 1 / health_rate_hz.
 
   static ServiceSection from_yaml(const Node& n);
   void validate(Issues& issues, const std::string& prefix) const;

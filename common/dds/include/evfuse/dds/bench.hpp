@@ -22,10 +22,10 @@ struct WorkerOptions {
   std::string topic;      ///< topic name (unique per run so parallel runs never mix)
   std::filesystem::path profiles;
   int domain = 0;
-  int count = 500;               ///< samples to publish / expect
-  double rate_hz = 50.0;         ///< publish rate
-  double match_timeout_s = 15;   ///< how long to wait for the other side
-  double idle_timeout_s = 3;     ///< subscriber: stop after this long without data
+  int count = 500;              ///< samples to publish / expect
+  double rate_hz = 50.0;        ///< publish rate
+  double match_timeout_s = 15;  ///< how long to wait for the other side
+  double idle_timeout_s = 3;    ///< subscriber: stop after this long without data
 };
 
 /// @brief Runs a worker; prints one JSON object on stdout. Returns the process exit code.

@@ -79,8 +79,8 @@ class Subscriber {
     fdds::DataReaderQos qos;
     if (participant->subscriber()->get_datareader_qos_from_profile(profile, qos) !=
         ReturnCode_t::RETCODE_OK) {
-      return Error{participant->profiles_file().string() + ": no data_reader profile '" +
-                   profile + "'"};
+      return Error{participant->profiles_file().string() + ": no data_reader profile '" + profile +
+                   "'"};
     }
     fdds::DataReader* r = participant->subscriber()->create_datareader(*topic, qos);
     if (r == nullptr) {
@@ -98,9 +98,8 @@ class Subscriber {
   bool wait(Nanoseconds timeout) {
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(timeout);
     const auto ns = timeout - s;
-    return state_->reader->wait_for_unread_message(
-        eprosima::fastrtps::Duration_t(static_cast<std::int32_t>(s.count()),
-                                       static_cast<std::uint32_t>(ns.count())));
+    return state_->reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(
+        static_cast<std::int32_t>(s.count()), static_cast<std::uint32_t>(ns.count())));
   }
 
   /// @brief Takes up to `max_samples` samples on loan; only samples with valid data are exposed.

@@ -1,0 +1,100 @@
+#pragma once
+/// @file
+/// @brief What every service process has besides its algorithm: logging, a DDS participant from
+/// the XML profiles, periodic evfuse/health samples, and systemd READY/WATCHDOG/STOPPING.
+///
+/// A service's run function:
+/// @code
+///   return service::run<Params>(args, stop, info, [](const Params& p, service::Runtime& rt) {
+///     ... create publishers/subscribers on rt.participant() ...
+///     rt.ready();
+///     while (!rt.stop_requested()) { rt.heartbeat(); ... }
+///     return 0;
+///   });
+/// @endcode
+
+#include <functional>
+#include <iostream>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include <spdlog/spdlog.h>
+
+#include "evfuse/config/common_params.hpp"
+#include "evfuse/config/document.hpp"
+#include "evfuse/dds/participant.hpp"
+#include "evfuse/service/args.hpp"
+#include "evfuse/service/health.hpp"
+#include "evfuse/service/stop.hpp"
+
+namespace evfuse::service {
+
+/// @brief The per-process runtime shared by all services.
+class Runtime {
+ public:
+  /// @brief Sets up logging and the participant; cleans stale data-sharing segments first.
+  static Result<std::unique_ptr<Runtime>> create(const config::ServiceSection& service,
+                                                 const config::DdsSection& dds,
+                                                 const ServiceArgs& args, StopSignal& stop);
+  ~Runtime();
+  Runtime(const Runtime&) = delete;
+  Runtime& operator=(const Runtime&) = delete;
+
+  const std::shared_ptr<dds::Participant>& participant() const { return participant_; }
+  HealthCounters& health() { return health_; }
+  spdlog::logger& log() { return *logger_; }
+
+  /// @brief Tells systemd (and evfuse/health) that the service is up.
+  void ready();
+  /// @brief Call from the main loop at least every watchdog period: proves the loop is alive.
+  void heartbeat();
+  /// @brief True on SIGINT/SIGTERM or when --run-for elapsed.
+  bool stop_requested() const;
+  /// @brief Sleeps up to `d`, waking early on a stop request.
+  bool wait_for_stop(Nanoseconds d);
+
+ private:
+  Runtime(StopSignal& stop, config::ServiceSection service, const ServiceArgs& args);
+  void housekeeping();
+  void publish_health(const char* state);
+
+  StopSignal& stop_;
+  config::ServiceSection service_;
+  Timestamp deadline_{};
+  std::shared_ptr<spdlog::logger> logger_;
+  std::shared_ptr<dds::Participant> participant_;
+  struct HealthWriter;
+  std::unique_ptr<HealthWriter> health_writer_;
+  HealthCounters health_;
+  std::atomic<std::int64_t> last_heartbeat_ns_{0};
+  std::atomic<bool> ready_{false};
+  std::atomic<bool> closing_{false};
+  std::thread housekeeping_;
+};
+
+/// @brief Loads and validates `P` from args.config (exit 2 with one line on error), honours
+/// --check-config, builds the Runtime (exit 3 on failure) and runs `body`.
+template <class P>
+int run(const ServiceArgs& args, StopSignal& stop,
+        const std::function<int(const P&, Runtime&)>& body) {
+  auto params = config::load<P>(args.config);
+  if (!params) {
+    std::cerr << params.error().message << std::endl;
+    return 2;
+  }
+  if (args.check_config) {
+    std::cout << args.config.string() << ": OK" << std::endl;
+    return 0;
+  }
+  auto rt = Runtime::create(params->service, params->dds, args, stop);
+  if (!rt) {
+    std::cerr << args.config.string() << ": " << rt.error().message << std::endl;
+    return 3;
+  }
+  const int code = body(params.value(), *rt.value());
+  rt.value()->log().info("stopped (exit {})", code);
+  return code;
+}
+
+}  // namespace evfuse::service

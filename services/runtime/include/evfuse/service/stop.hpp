@@ -1,0 +1,40 @@
+#pragma once
+/// @file
+/// @brief Graceful stop on SIGINT/SIGTERM. Construct first thing in main(), before any thread
+/// exists: it blocks the signals process-wide and receives them on its own thread (sigwait).
+
+#include <atomic>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+
+#include "evfuse/core/time.hpp"
+
+namespace evfuse::service {
+
+/// @brief Becomes "requested" when SIGINT or SIGTERM arrives or request() is called.
+class StopSignal {
+ public:
+  StopSignal();
+  ~StopSignal();
+  StopSignal(const StopSignal&) = delete;
+  StopSignal& operator=(const StopSignal&) = delete;
+
+  /// @brief True once a stop was requested.
+  bool requested() const { return requested_.load(); }
+  /// @brief Sleeps up to `timeout`; returns true as soon as a stop is requested.
+  bool wait_for(Nanoseconds timeout);
+  /// @brief Requests a stop (as a signal would).
+  void request(int signal_number = 0);
+  /// @brief The signal that caused the stop, 0 if none.
+  int signal_number() const { return signal_.load(); }
+
+ private:
+  std::atomic<bool> requested_{false};
+  std::atomic<int> signal_{0};
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::thread waiter_;
+};
+
+}  // namespace evfuse::service

@@ -1,0 +1,31 @@
+#include "evfuse/service/args.hpp"
+
+#include <CLI/CLI.hpp>
+
+namespace evfuse::service {
+
+std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& info,
+                                      int& exit_code) {
+  CLI::App app{info.description, info.name};
+  app.set_version_flag("--version", std::string("evfuse ") + EVFUSE_VERSION);
+  ServiceArgs args;
+  std::string config;
+  app.add_option("-c,--config", config,
+                 "YAML configuration (see deploy/config/" + info.name + ".yaml)")
+      ->required();
+  app.add_flag("--check-config", args.check_config, "validate the configuration and exit");
+  app.add_option("--log-level", args.log_level, "override service.log_level")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  app.add_option("--run-for", args.run_for_s, "stop after this many seconds (0: until signalled)")
+      ->check(CLI::NonNegativeNumber);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    exit_code = app.exit(e);
+    return std::nullopt;
+  }
+  args.config = config;
+  return args;
+}
+
+}  // namespace evfuse::service

@@ -1,0 +1,50 @@
+#include "evfuse/service/health.hpp"
+
+#include <algorithm>
+
+namespace evfuse::service {
+
+namespace {
+constexpr std::size_t kMaxLatencySamples = 4096;
+
+double quantile(std::vector<double>& v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
+  return v[k];
+}
+}  // namespace
+
+void HealthCounters::record_latency(Nanoseconds latency) {
+  std::lock_guard lock(mutex_);
+  ++latency_seen_;
+  const double ms = std::chrono::duration<double, std::milli>(latency).count();
+  if (latencies_ms_.size() < kMaxLatencySamples) {
+    latencies_ms_.push_back(ms);
+  } else {
+    latencies_ms_[latency_seen_ % kMaxLatencySamples] = ms;
+  }
+}
+
+HealthSnapshot HealthCounters::snapshot(Nanoseconds period) {
+  HealthSnapshot s;
+  s.period_s = std::chrono::duration<double>(period).count();
+  s.processed = processed_.load();
+  s.drops = drops_.load();
+  s.errors = errors_.load();
+  s.overwritten = overwritten_.load();
+  s.rate_hz = s.period_s > 0 ? static_cast<double>(s.processed - last_.processed) / s.period_s : 0;
+  {
+    std::lock_guard lock(mutex_);
+    s.latency_p50_ms = quantile(latencies_ms_, 0.5);
+    s.latency_p99_ms = quantile(latencies_ms_, 0.99);
+    latencies_ms_.clear();
+    latency_seen_ = 0;
+  }
+  s.degraded =
+      s.drops > last_.drops || s.errors > last_.errors || s.overwritten > last_.overwritten;
+  last_ = s;
+  return s;
+}
+
+}  // namespace evfuse::service

@@ -1,0 +1,92 @@
+#pragma once
+/// @file
+/// @brief Shared helpers of the integration tests: binaries, unique topics, temp configs.
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "evfuse/core/subprocess.hpp"
+
+namespace evfuse::it {
+
+inline const std::string kEvfuse = EVFUSE_BINARY_DIR "/tools/evfuse";
+inline const std::string kProfiles = EVFUSE_SOURCE_DIR "/deploy/dds/evfuse_profiles.xml";
+inline const std::string kConfigDir = EVFUSE_SOURCE_DIR "/deploy/config";
+
+inline std::string service_binary(const std::string& name) {
+  return EVFUSE_BINARY_DIR "/services/" + name + "/evfuse-" + name;
+}
+
+inline std::string unique(const std::string& what) {
+  return "evfuse/it/" + std::to_string(getpid()) + "/" + what;
+}
+
+/// @brief A temporary folder removed at the end of the test.
+struct TempDir {
+  std::filesystem::path path;
+  TempDir() {
+    path = std::filesystem::temp_directory_path() /
+           ("evfuse-it-" + std::to_string(getpid()) + "-" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    std::filesystem::create_directories(path);
+  }
+  ~TempDir() { std::filesystem::remove_all(path); }
+  std::filesystem::path write(const std::string& name, const std::string& text) const {
+    std::ofstream(path / name) << text;
+    return path / name;
+  }
+};
+
+/// @brief Arguments of `evfuse bench dds-worker`.
+inline std::vector<std::string> worker(const std::string& role, const std::string& topic, int count,
+                                       double rate = 50, const std::string& transport = "zero_copy",
+                                       const std::string& stream = "frames") {
+  return {kEvfuse,
+          "bench",
+          "dds-worker",
+          "--role",
+          role,
+          "--transport",
+          transport,
+          "--stream",
+          stream,
+          "--topic",
+          topic,
+          "--profiles",
+          kProfiles,
+          "--count",
+          std::to_string(count),
+          "--rate",
+          std::to_string(rate)};
+}
+
+/// @brief Parses the last line of a worker's stdout as JSON.
+inline nlohmann::json last_json(const std::string& out) {
+  const auto end = out.find_last_not_of('\n');
+  const auto start = out.rfind('\n', end);
+  return nlohmann::json::parse(out.substr(start == std::string::npos ? 0 : start + 1));
+}
+
+inline Subprocess start(const std::vector<std::string>& argv,
+                        const std::map<std::string, std::string>& env = {}) {
+  auto p = Subprocess::start(argv, env);
+  if (!p.ok()) ADD_FAILURE() << p.error().message;
+  return std::move(p.value());
+}
+
+/// @brief Reads a text file of the repository.
+inline std::string read_text(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace evfuse::it
