@@ -53,3 +53,8 @@ add_test(NAME lint.include_layering
 add_test(NAME lint.clang_format
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_format.sh ${EVFUSE_SOURCE_ROOT})
 set_tests_properties(lint.include_layering lint.clang_format PROPERTIES LABELS lint)
+add_test(NAME lint.cmake_layering_rejects_violation
+         COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/lint/layering_violation
+                 -B ${CMAKE_CURRENT_BINARY_DIR}/layering_violation -DEVFUSE_ROOT=${EVFUSE_SOURCE_ROOT})
+set_tests_properties(lint.cmake_layering_rejects_violation PROPERTIES LABELS lint
+  PASS_REGULAR_EXPRESSION "Layering violation: common library 'pure_looking' reaches 'evfuse_dds'")

@@ -1,0 +1,11 @@
+# A common library that links the transport: configuring this project must fail.
+cmake_minimum_required(VERSION 3.25)
+project(layering_violation CXX)
+include(${EVFUSE_ROOT}/common/cmake/evfuse_layers.cmake)
+add_library(evfuse_dds INTERFACE)
+add_library(indirect INTERFACE)
+target_link_libraries(indirect INTERFACE evfuse_dds)
+file(WRITE ${CMAKE_BINARY_DIR}/empty.cpp "")
+evfuse_add_common_library(pure_looking ${CMAKE_BINARY_DIR}/empty.cpp)
+target_link_libraries(pure_looking PRIVATE indirect)
+evfuse_check_layers()
