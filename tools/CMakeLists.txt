@@ -1,5 +1,5 @@
-add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp)
-target_link_libraries(evfuse PRIVATE evfuse_dds_bench CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp evfuse/cmd_inspect.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_dds_bench evfuse_io CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(evfuse PRIVATE
   EVFUSE_VERSION="${PROJECT_VERSION}"
   EVFUSE_SOURCE_PROFILES="${EVFUSE_SOURCE_ROOT}/deploy/dds/evfuse_profiles.xml"

@@ -14,5 +14,6 @@ namespace evfuse::cli {
 std::filesystem::path default_profiles();
 
 void add_bench(CLI::App& app, int& exit_code);
+void add_inspect(CLI::App& app, int& exit_code);
 
 }  // namespace evfuse::cli

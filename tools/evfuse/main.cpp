@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", EVFUSE_VERSION);
   app.require_subcommand(1);
   int exit_code = 0;
+  evfuse::cli::add_inspect(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -56,3 +56,23 @@ TEST(Checksum, DetectsSingleByteChangeAnywhere) {
 }
 
 }  // namespace evfuse
+
+#include "evfuse/core/replay_clock.hpp"
+
+namespace evfuse {
+
+TEST(ReplayClock, RealTimeAndSpeedFactor) {
+  const auto steady0 = std::chrono::steady_clock::time_point(std::chrono::seconds(100));
+  const Timestamp origin = from_wire_ns(1'000'000'000'000ULL);
+  ReplayClock half(0.5);
+  half.start(Microseconds(5000), origin, steady0);
+  EXPECT_EQ(to_wire_ns(half.stamp(Microseconds(6000), origin)), 1'000'002'000'000ULL);
+  EXPECT_EQ(*half.due(Microseconds(6000)), steady0 + std::chrono::milliseconds(2));
+  ReplayClock fast(0.0);
+  fast.start(Microseconds(0), origin, steady0);
+  EXPECT_FALSE(fast.due(Microseconds(10)).has_value());
+  const Timestamp now = from_wire_ns(2'000'000'000'000ULL);
+  EXPECT_EQ(fast.stamp(Microseconds(10), now), now);
+}
+
+}  // namespace evfuse

@@ -1,0 +1,56 @@
+#pragma once
+/// @file
+/// @brief FilterChain: the optional event filters applied in a fixed order (anti-flicker,
+/// refractory, background activity, spatiotemporal, ROI), configured from YAML.
+
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "evfuse/config/document.hpp"
+#include "evfuse/events/anti_flicker_filter.hpp"
+#include "evfuse/events/background_activity_filter.hpp"
+#include "evfuse/events/refractory_filter.hpp"
+#include "evfuse/events/roi_filter.hpp"
+#include "evfuse/events/spatiotemporal_filter.hpp"
+
+namespace evfuse::events {
+
+/// @brief Which filters run, with their parameters; a disengaged optional = filter off.
+struct FilterChainParams {
+  std::optional<AntiFlickerFilter::Params> anti_flicker;
+  std::optional<RefractoryFilter::Params> refractory;
+  std::optional<BackgroundActivityFilter::Params> background_activity;
+  std::optional<SpatiotemporalFilter::Params> spatiotemporal;
+  std::optional<RoiFilter::Params> roi;
+
+  /// @brief Reads the `filters:` section (each filter a map with `enabled`), for `sensor`.
+  static FilterChainParams from_yaml(const config::Node& filters, SensorSize sensor);
+  config::Issues validate() const;
+};
+
+/// @brief Reads an `anti_flicker:` map (without `enabled`).
+AntiFlickerFilter::Params anti_flicker_from_yaml(const config::Node& n, SensorSize sensor);
+
+/// @brief Runs the configured filters over spans of events; state persists across calls.
+class FilterChain {
+ public:
+  explicit FilterChain(const FilterChainParams& params);
+  /// @brief Appends the events surviving every enabled filter to `out`; returns how many.
+  std::size_t process(std::span<const Event> in, std::vector<Event>& out);
+  /// @brief True when no filter is enabled (process() copies).
+  bool empty() const;
+
+ private:
+  template <class F>
+  void stage(std::optional<F>& filter, std::vector<Event>& data);
+
+  std::optional<AntiFlickerFilter> anti_flicker_;
+  std::optional<RefractoryFilter> refractory_;
+  std::optional<BackgroundActivityFilter> background_activity_;
+  std::optional<SpatiotemporalFilter> spatiotemporal_;
+  std::optional<RoiFilter> roi_;
+  std::vector<Event> a_, b_;
+};
+
+}  // namespace evfuse::events

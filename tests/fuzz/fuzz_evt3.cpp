@@ -1,0 +1,7 @@
+// libFuzzer target: evt3 decoder (see fuzz_decoder.hpp for the checked invariants).
+
+#include "fuzz_decoder.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  return evfuse::io::fuzz::fuzz_decoder(evfuse::io::Format::kEvt3, data, size);
+}

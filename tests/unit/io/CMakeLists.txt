@@ -1,0 +1,3 @@
+evfuse_add_test(test_io
+  SOURCES test_golden.cpp test_decoders.cpp test_header.cpp test_encoder.cpp test_reader.cpp test_regressions.cpp
+  LIBS evfuse_io)
