@@ -1,6 +1,10 @@
 #include "evfuse/dds/participant.hpp"
 
 #include <set>
+#include <thread>
+
+#include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
 
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
@@ -21,6 +25,14 @@ Status load_profiles(const std::filesystem::path& file) {
   }
   loaded.insert(key);
   return {};
+}
+
+void drain(fdds::DataWriter* writer) {
+  fdds::PublicationMatchedStatus st;
+  writer->get_publication_matched_status(st);
+  if (st.current_count == 0) return;
+  writer->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(1, 0));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
 }
 
 Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOptions& options) {

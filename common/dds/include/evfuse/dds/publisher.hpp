@@ -17,6 +17,11 @@
 namespace evfuse::dds {
 
 /// @brief Publishes samples of the fastddsgen type `PubSubType::type` on one topic.
+/// @brief Before a writer with matched readers is deleted: waits (up to 1 s) for reliable readers
+/// to acknowledge, then 200 ms more. Fast DDS 2.9.1 unmaps a deleted data-sharing writer's pool in
+/// the readers at once, even under samples they still hold on loan.
+void drain(eprosima::fastdds::dds::DataWriter* writer);
+
 template <class PubSubType>
 class Publisher {
  public:
@@ -115,7 +120,9 @@ class Publisher {
     std::atomic<std::uint64_t> loan_failures{0};
     std::atomic<std::uint64_t> write_failures{0};
     ~State() {
-      if (writer != nullptr) participant->publisher()->delete_datawriter(writer);
+      if (writer == nullptr) return;
+      drain(writer);
+      participant->publisher()->delete_datawriter(writer);
     }
   };
 

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "evfuse/config/document.hpp"
+#include "evfuse/events/accumulator.hpp"
 #include "evfuse/events/anti_flicker_filter.hpp"
 #include "evfuse/events/background_activity_filter.hpp"
 #include "evfuse/events/refractory_filter.hpp"
@@ -28,6 +29,10 @@ struct FilterChainParams {
   static FilterChainParams from_yaml(const config::Node& filters, SensorSize sensor);
   config::Issues validate() const;
 };
+
+/// @brief Reads an `accumulation:` map: kind, window_s, frame_rate_hz (0 = requested times only),
+/// skip_empty, tau_s, signed_polarity.
+Accumulator::Params accumulator_from_yaml(const config::Node& n, SensorSize sensor);
 
 /// @brief Reads an `anti_flicker:` map (without `enabled`).
 AntiFlickerFilter::Params anti_flicker_from_yaml(const config::Node& n, SensorSize sensor);

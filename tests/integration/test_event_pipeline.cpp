@@ -1,0 +1,178 @@
+// A real recording through event_driver and event_frames, two processes over DDS: every decoded
+// event arrives, every published frame equals the one computed offline from the same file, and
+// trigger edges arrive on their topic.
+#include <signal.h>
+
+#include <map>
+
+#include <opencv2/core.hpp>
+
+#include "evfuse/config/document.hpp"
+#include "evfuse/dds/subscriber.hpp"
+#include "evfuse/events/filter_chain.hpp"
+#include "evfuse/io/reader.hpp"
+#include "evfuse/msg/ImagePubSubTypes.h"
+#include "evfuse/msg/TriggersPubSubTypes.h"
+#include "helpers.hpp"
+
+namespace evfuse::it {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kData = EVFUSE_SHARED_DATA_DIR "/events";
+
+std::string replace_all(std::string s, const std::string& from, const std::string& to) {
+  for (auto pos = s.find(from); pos != std::string::npos; pos = s.find(from, pos + to.size())) {
+    s.replace(pos, from.size(), to);
+  }
+  return s;
+}
+
+struct Setup {
+  TempDir dir;
+  std::string events_topic = unique("events");
+  std::string triggers_topic = unique("triggers");
+  std::string frame_topic = unique("frames");
+  std::filesystem::path driver_cfg, frames_cfg, report;
+
+  Setup(const std::string& recording, SensorSize sensor, int min_events) {
+    report = dir.path / "report.json";
+    auto common = [&](std::string s) {
+      s = replace_all(s, "../dds/evfuse_profiles.xml", kProfiles);
+      s = replace_all(s, "evfuse/events/packets", events_topic);
+      s = replace_all(s, "evfuse/events/triggers", triggers_topic);
+      return replace_all(s, "evfuse/events/frame", frame_topic);
+    };
+    std::string d = common(read_text(kConfigDir + "/event_driver.yaml"));
+    d = replace_all(d, "../../../shared/data/events/gen3_640x480.evt2.raw", recording);
+    driver_cfg = dir.write("event_driver.yaml", d);
+    std::string f = common(read_text(kConfigDir + "/event_frames.yaml"));
+    f = replace_all(f, "calibration_topic: evfuse/calibration/extrinsic",
+                    "calibration_topic: \"\"");
+    f = replace_all(f, "report_path: \"\"", "report_path: \"" + report.string() + "\"");
+    f = replace_all(f, "width: 640 ", "width: " + std::to_string(sensor.width) + " ");
+    f = replace_all(f, "height: 480", "height: " + std::to_string(sensor.height));
+    f = replace_all(f, "min_events: 30", "min_events: " + std::to_string(min_events));
+    frames_cfg = dir.write("event_frames.yaml", f);
+  }
+};
+
+/// @brief The frames event_frames should publish, computed offline with the same YAML.
+std::map<std::int64_t, cv::Mat> offline_frames(const std::string& recording,
+                                               const std::filesystem::path& frames_cfg,
+                                               SensorSize sensor) {
+  auto doc = config::Document::open(frames_cfg);
+  EXPECT_TRUE(doc.ok());
+  events::FilterChain chain(
+      events::FilterChainParams::from_yaml(doc->root().section("filters"), sensor));
+  events::Accumulator acc(
+      events::accumulator_from_yaml(doc->root().section("accumulation"), sensor));
+  io::EventFileReader reader;
+  EXPECT_TRUE(reader.open(recording).ok());
+  std::vector<Event> ev, kept;
+  std::vector<TriggerEvent> trig;
+  std::vector<events::Frame> frames;
+  Microseconds last{};
+  while (true) {
+    ev.clear();
+    auto n = reader.read_next(ev, trig, 1 << 16);
+    if (!n.ok() || n.value() == 0) break;
+    kept.clear();
+    chain.process(ev, kept);
+    acc.push(kept, frames);
+    if (!ev.empty()) last = ev.back().t;
+  }
+  acc.flush(last, frames);
+  std::map<std::int64_t, cv::Mat> out;
+  for (auto& f : frames) out[f.t.count()] = f.image;
+  return out;
+}
+
+struct Received {
+  std::map<std::int64_t, cv::Mat> frames;
+  std::vector<std::pair<std::int64_t, int>> triggers;
+};
+
+Received run_pipeline(const Setup& s) {
+  auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-consumer"});
+  EXPECT_TRUE(part.ok());
+  auto frames =
+      dds::Subscriber<msg::ImagePubSubType>::create(*part, s.frame_topic, "sensor_reader");
+  auto trig = dds::Subscriber<msg::TriggerPacketPubSubType>::create(*part, s.triggers_topic,
+                                                                    "triggers_reader");
+  EXPECT_TRUE(frames.ok() && trig.ok());
+  auto ef = start({service_binary("event_frames"), "--config", s.frames_cfg.string()});
+  std::this_thread::sleep_for(milliseconds(500));
+  auto ed = start({service_binary("event_driver"), "--config", s.driver_cfg.string()});
+  Received r;
+  const auto deadline = std::chrono::steady_clock::now() + milliseconds(30000);
+  bool driver_done = false;
+  auto drain_until = std::chrono::steady_clock::time_point::max();
+  while (std::chrono::steady_clock::now() < std::min(deadline, drain_until)) {
+    if (frames->wait(milliseconds(20))) {
+      auto b = frames->take(8);
+      for (std::size_t i = 0; i < b->size(); ++i) {
+        const auto& m = (*b)[i];
+        cv::Mat img(static_cast<int>(m.height()), static_cast<int>(m.width()), CV_8UC1,
+                    const_cast<std::uint8_t*>(m.data().data()));
+        cv::Mat copy = img.clone();
+        if (b->still_valid(i)) r.frames[m.sensor_t_us()] = copy;
+      }
+    }
+    auto tb = trig->take(8);
+    for (std::size_t i = 0; i < tb->size(); ++i) {
+      for (std::uint32_t k = 0; k < (*tb)[i].count(); ++k) {
+        r.triggers.emplace_back((*tb)[i].edges()[k].t_us(), (*tb)[i].edges()[k].value());
+      }
+    }
+    if (!driver_done && !ed.running()) {
+      driver_done = true;
+      EXPECT_EQ(ed.wait(milliseconds(0)), 0) << ed.err();
+      drain_until = std::chrono::steady_clock::now() + milliseconds(1500);
+    }
+  }
+  EXPECT_TRUE(driver_done) << "event_driver did not finish";
+  ef.signal(SIGTERM);
+  EXPECT_EQ(ef.wait(milliseconds(10000)), 0) << ef.err();
+  return r;
+}
+
+void expect_pipeline_matches_offline(const std::string& name, SensorSize sensor, int min_events,
+                                     std::size_t expected_triggers) {
+  const std::string recording = kData + "/" + name;
+  if (!std::filesystem::exists(recording)) GTEST_SKIP() << "missing test data: " << recording;
+  Setup s(recording, sensor, min_events);
+  const auto decoded = io::inspect(recording);
+  ASSERT_TRUE(decoded.ok());
+  const Received r = run_pipeline(s);
+
+  const auto report = nlohmann::json::parse(read_text(s.report));
+  EXPECT_EQ(report["events_received"].get<std::uint64_t>(), decoded->events);
+  EXPECT_EQ(report["sequence_gaps"], 0);
+  EXPECT_EQ(report["overwritten"], 0);
+  EXPECT_EQ(report["malformed_packets"], 0);
+
+  const auto offline = offline_frames(recording, s.frames_cfg, sensor);
+  ASSERT_FALSE(offline.empty());
+  EXPECT_EQ(report["frames_published"].get<std::size_t>(), offline.size());
+  EXPECT_EQ(r.frames.size(), offline.size());
+  for (const auto& [t, img] : r.frames) {
+    auto it = offline.find(t);
+    ASSERT_NE(it, offline.end()) << "frame at t=" << t << " not computed offline";
+    ASSERT_EQ(img.size(), it->second.size());
+    EXPECT_EQ(cv::countNonZero(img != it->second), 0) << "frame at t=" << t << " differs";
+  }
+  EXPECT_EQ(r.triggers.size(), expected_triggers);
+}
+
+TEST(EventPipeline, Evt2RecordingArrivesCompleteAndFramesMatchOffline) {
+  expect_pipeline_matches_offline("gen3_640x480.evt2.raw", {640, 480}, 30, 0);
+}
+
+TEST(EventPipeline, Evt3RecordingWithTriggers) {
+  // Sparse recording: the paper's E = 30 keeps nothing, so use E = 3.
+  expect_pipeline_matches_offline("evt3_with_triggers_1280x720.raw", {1280, 720}, 3, 2);
+}
+
+}  // namespace
+}  // namespace evfuse::it
