@@ -1,7 +1,9 @@
-add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp evfuse/cmd_inspect.cpp)
-target_link_libraries(evfuse PRIVATE evfuse_dds_bench evfuse_io CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp evfuse/cmd_inspect.cpp
+               evfuse/cmd_bench_events.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_dds_bench evfuse_io evfuse_events CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(evfuse PRIVATE
   EVFUSE_VERSION="${PROJECT_VERSION}"
+  EVFUSE_SHARED_DATA="${EVFUSE_SHARED_DATA_DIR}"
   EVFUSE_SOURCE_PROFILES="${EVFUSE_SOURCE_ROOT}/deploy/dds/evfuse_profiles.xml"
   EVFUSE_INSTALLED_PROFILES="${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse/dds/evfuse_profiles.xml")
 evfuse_warnings(evfuse)

@@ -15,5 +15,6 @@ std::filesystem::path default_profiles();
 
 void add_bench(CLI::App& app, int& exit_code);
 void add_inspect(CLI::App& app, int& exit_code);
+void add_bench_events(CLI::App& bench, int& exit_code);
 
 }  // namespace evfuse::cli
