@@ -1,36 +1,72 @@
 #!/usr/bin/env bash
 # @brief The main job on a fresh Debian 12 machine: installs the packages, builds, and runs the
-# pipeline that exists so far as separate processes over Fast DDS:
-#   - evfuse-health_monitor (service, YAML config, systemd-style lifecycle) watching evfuse/health
-#   - `evfuse bench dds`: publisher and subscriber processes streaming 1920x1200x3 frames at 50 Hz
-#     and 1 MiB event packets, zero-copy vs UDP, every sample verified
-# Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build)
+# pipeline that exists so far as separate processes over Fast DDS, on a real recording
+# (../shared/data/events, or EVFUSE_DEMO_RECORDING):
+#   evfuse-event_driver  replays the recording in a loop at real time -> evfuse/events/packets
+#   evfuse-event_frames  spatiotemporal filter (E = 30), 5 ms frames at 50 Hz -> evfuse/events/frame
+#   evfuse-health_monitor  evfuse/health of every process -> status table + health.jsonl
+# then the two benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; evfuse bench events).
+# Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
-BUILD_DIR=${1:-build}
-OUT_DIR=${EVFUSE_DEMO_OUT:-$PWD/demo-out}
+ROOT=$PWD
+BUILD_DIR=${1:-build-demo}
+OUT=${EVFUSE_DEMO_OUT:-$ROOT/demo-out}
+SECONDS_TO_RUN=${EVFUSE_DEMO_SECONDS:-10}
+RECORDING=${EVFUSE_DEMO_RECORDING:-$ROOT/../shared/data/events/gen3_640x480.evt2.raw}
 
 ./deploy/install-deps.sh
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVFUSE_BUILD_TESTS=OFF > /dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)"
-mkdir -p "$OUT_DIR"
+[ -f "$RECORDING" ] || { echo "run-demo: recording not found: $RECORDING" >&2; exit 1; }
+mkdir -p "$OUT"
 
-BIN=$BUILD_DIR
+# Demo configs: the defaults of deploy/config with absolute paths and demo outputs.
+config() {  # config NAME SED-EXPRESSION...
+  local name=$1; shift
+  sed -e "s|profiles_file: ../dds/|profiles_file: $ROOT/deploy/dds/|" "$@" \
+    "deploy/config/$name.yaml" > "$OUT/$name.yaml"
+}
+config health_monitor -e "s|json_lines_path: \"\"|json_lines_path: \"$OUT/health.jsonl\"|"
+config event_frames -e "s|report_path: \"\"|report_path: \"$OUT/event_frames_report.json\"|"
+config event_driver -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $RECORDING|" \
+  -e "s|loop: false |loop: true  |"
+
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait || true; }
 trap cleanup EXIT
-
-sed "s|json_lines_path: \"\"|json_lines_path: \"$OUT_DIR/health.jsonl\"|" \
-  deploy/config/health_monitor.yaml > "$OUT_DIR/health_monitor.yaml"
-sed -i "s|profiles_file: ../dds/|profiles_file: $PWD/deploy/dds/|" "$OUT_DIR/health_monitor.yaml"
-"$BIN/services/health_monitor/evfuse-health_monitor" --config "$OUT_DIR/health_monitor.yaml" \
-  2> "$OUT_DIR/health_monitor.log" &
+BIN=$BUILD_DIR/services
+rm -f "$OUT/health.jsonl"
+"$BIN/health_monitor/evfuse-health_monitor" -c "$OUT/health_monitor.yaml" 2> "$OUT/health_monitor.log" &
 pids+=($!)
+"$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames.yaml" 2> "$OUT/event_frames.log" &
+pids+=($!)
+echo "== event pipeline: replaying $(basename "$RECORDING") in a loop for ${SECONDS_TO_RUN} s"
+"$BIN/event_driver/evfuse-event_driver" -c "$OUT/event_driver.yaml" --run-for "$SECONDS_TO_RUN" \
+  2> "$OUT/event_driver.log"
+sleep 1
+kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
+tail -n 1 "$OUT/event_driver.log"
+tail -n 2 "$OUT/event_frames.log" | head -n 1
+echo "event_frames report: $(tr -d ' \n' < "$OUT/event_frames_report.json")"
+echo "== health table (health_monitor)"
+grep -E "event_driver|event_frames" "$OUT/health_monitor.log" | tail -n 2
 
 echo "== evfuse bench dds (separate publisher and subscriber processes)"
-"$BIN/tools/evfuse" bench dds --json --frames 250 --packets 2000 | tee "$OUT_DIR/bench_dds.json"
-
-kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
-echo "== health monitor status table (last lines)"
-tail -n 5 "$OUT_DIR/health_monitor.log"
-echo "== outputs in $OUT_DIR"
+"$BUILD_DIR/tools/evfuse" bench dds --json --frames 250 --packets 2000 > "$OUT/bench_dds.json"
+echo "== evfuse bench events (one core)"
+"$BUILD_DIR/tools/evfuse" bench events --json > "$OUT/bench_events.json"
+python3 - "$OUT" <<'PY'
+import json, sys
+out = sys.argv[1]
+d = json.load(open(f"{out}/bench_dds.json"))
+for s in ("frames", "events"):
+    e = d[s]
+    print(f"{s:7s} zero-copy median {e['zero_copy']['latency_median_ms']:.3f} ms, "
+          f"UDP {e['udp']['latency_median_ms']:.3f} ms, ratio {e['udp_over_zero_copy_median']:.1f}x, "
+          f"corrupted {e['zero_copy']['corrupted'] + e['udp']['corrupted']}")
+for r in json.load(open(f"{out}/bench_events.json"))["recordings"]:
+    print(f"{r['file']:34s} decode {r['decode_mev_s']:6.0f}  filter {r['spatiotemporal_mev_s']:5.1f}"
+          f"  chain {r['chain_mev_s']:5.1f} Mev/s")
+PY
+echo "== outputs in $OUT"

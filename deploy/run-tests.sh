@@ -1,13 +1,20 @@
 #!/usr/bin/env bash
 # @brief Sets up a fresh Debian 12 machine and runs every evfuse test: installs the packages,
-# builds with warnings as errors, runs ctest (unit + multi-process integration tests).
+# builds with warnings as errors, fuzzes every decoder (clang, ASan + UBSan; 60 s each under CI,
+# EVFUSE_FUZZ_SECONDS to change, 0 to skip), then runs ctest (unit, lint and multi-process
+# integration tests over real Fast DDS).
 # Usage: deploy/run-tests.sh [BUILD_DIR]     (default: build-tests)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR=${1:-build-tests}
 JOBS=$(nproc)
+if [ "${CI:-}" = "true" ]; then default_fuzz=60; else default_fuzz=10; fi
+FUZZ_SECONDS=${EVFUSE_FUZZ_SECONDS:-$default_fuzz}
 
 ./deploy/install-deps.sh
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DEVFUSE_WERROR=ON
 cmake --build "$BUILD_DIR" -j "$JOBS"
+if [ "$FUZZ_SECONDS" -gt 0 ]; then
+  JOBS=$JOBS tests/fuzz/run.sh "$FUZZ_SECONDS"
+fi
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"

@@ -47,6 +47,11 @@ class Frames {
         chain_(p.filters),
         accumulator_(p.accumulation) {
     if (p.alignment) aligner_.emplace(*p.alignment);
+    // Room for (retention + window) at the sensor's peak rate of 30 Mev/s.
+    const auto span = p.accumulation.retention + p.accumulation.window;
+    accumulator_.prefault(static_cast<std::size_t>(span.count()) * 30);
+    decoded_.reserve(EVFUSE_EVENT_PACKET_CAPACITY);
+    filtered_.reserve(EVFUSE_EVENT_PACKET_CAPACITY);
   }
 
   Status connect_optional_inputs() {

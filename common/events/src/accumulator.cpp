@@ -81,6 +81,13 @@ Accumulator::Accumulator(const Params& params) : params_(params) {
   detail::throw_if_invalid(params_.validate());
 }
 
+void Accumulator::prefault(std::size_t events) {
+  if (buffer_.size() >= events) return;
+  const std::size_t live = buffer_.size();
+  buffer_.resize(events);  // value-initialises, so every page is written once
+  buffer_.resize(live);
+}
+
 void Accumulator::reset() {
   buffer_.clear();
   head_ = 0;

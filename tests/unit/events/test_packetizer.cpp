@@ -70,3 +70,33 @@ TEST(Packetizer, InvalidParamsRejected) {
 
 }  // namespace
 }  // namespace evfuse::events
+
+#include "evfuse/events/accumulator.hpp"
+
+namespace evfuse::events {
+namespace {
+
+TEST(Accumulator, PrefaultChangesNoOutput) {
+  Accumulator::Params p;
+  p.sensor = {64, 48};
+  p.period = Microseconds(1000);
+  std::vector<Event> ev;
+  for (int i = 0; i < 5000; ++i) {
+    ev.push_back({Microseconds(i), static_cast<std::uint16_t>(i % 64),
+                  static_cast<std::uint16_t>(i % 48), i % 3 ? Polarity::kOn : Polarity::kOff});
+  }
+  Accumulator plain(p), warm(p);
+  warm.prefault(100000);
+  std::vector<Frame> a, b;
+  plain.push(ev, a);
+  warm.push(ev, b);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_FALSE(a.empty());
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].t, b[i].t);
+    EXPECT_EQ(cv::countNonZero(a[i].image != b[i].image), 0);
+  }
+}
+
+}  // namespace
+}  // namespace evfuse::events

@@ -1,3 +1,4 @@
 evfuse_add_test(test_io
   SOURCES test_golden.cpp test_decoders.cpp test_header.cpp test_encoder.cpp test_reader.cpp test_regressions.cpp
+          test_event_source.cpp
   LIBS evfuse_io)

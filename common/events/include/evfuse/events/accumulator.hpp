@@ -107,6 +107,9 @@ class Accumulator {
   Frame render(Microseconds t) const;
   /// @brief Forgets events, requests and the fixed-rate schedule.
   void reset();
+  /// @brief Allocates and touches room for `events` buffered events, so a live stream does not
+  /// stall on first-touch page faults while the buffer grows (call before streaming starts).
+  void prefault(std::size_t events);
   /// @brief Number of requested frames not yet emitted.
   std::size_t pending_requests() const noexcept { return requests_.size(); }
   /// @brief The configuration in use.
