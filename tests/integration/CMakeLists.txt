@@ -12,3 +12,4 @@ evfuse_add_integration_test(test_config_errors evfuse-health_monitor)
 
 evfuse_add_integration_test(test_event_pipeline evfuse-event_driver evfuse-event_frames)
 target_link_libraries(test_event_pipeline PRIVATE evfuse_dds evfuse_events evfuse_io)
+evfuse_add_integration_test(test_discovery_server evfuse-health_monitor)

@@ -96,8 +96,8 @@ bool convert(const YAML::Node& n, T& out) {
 
 }  // namespace
 
-Node::Node(std::shared_ptr<DocumentState> doc, YAML::Node node, std::string path)
-    : doc_(std::move(doc)), node_(std::move(node)), path_(std::move(path)) {}
+Node::Node(std::shared_ptr<DocumentState> doc, const YAML::Node& node, std::string path)
+    : doc_(std::move(doc)), node_(node), path_(std::move(path)) {}
 
 std::string Node::key_path(std::string_view key) const { return join(path_, key); }
 

@@ -32,28 +32,14 @@ void finish_carry(Carry& carry, DecodeStats& stats) {
 
 void Evt2Decoder::decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
                          std::vector<TriggerEvent>& triggers) {
-  stats_.bytes += chunk.size();
-  const std::size_t events_before = events.size();
-  const std::size_t triggers_before = triggers.size();
-  detail::frame_words(carry_, chunk, [&](const std::uint8_t* p, std::size_t n) {
-    decode_words(p, n, events, triggers);
-  });
-  stats_.events += events.size() - events_before;
-  stats_.triggers += triggers.size() - triggers_before;
+  detail::decode_chunk(
+      carry_, chunk, stats_, events, triggers,
+      [&](const std::uint8_t* p, std::size_t n) { decode_words(p, n, events, triggers); });
 }
 
 void Evt2Decoder::decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
                                std::vector<TriggerEvent>& triggers) {
-  std::size_t i = 0;
-  while (!synced_ && i < n) {
-    const auto w = detail::load_le<std::uint32_t>(p + 4 * i);
-    if ((w >> 28) == kTimeHigh) {
-      synced_ = true;
-      break;
-    }
-    ++stats_.skipped_words;
-    ++i;
-  }
+  std::size_t i = detail::sync_to_time_high<std::uint32_t>(p, n, kTimeHigh, synced_, stats_);
   const std::uint32_t max_x = detail::limit(geometry_.width, detail::kCoordLimit);
   const std::uint32_t max_y = detail::limit(geometry_.height, detail::kCoordLimit);
   detail::reserve_more(events, n - i);
@@ -112,28 +98,14 @@ void Evt2Decoder::reset() {
 
 void Evt21Decoder::decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
                           std::vector<TriggerEvent>& triggers) {
-  stats_.bytes += chunk.size();
-  const std::size_t events_before = events.size();
-  const std::size_t triggers_before = triggers.size();
-  detail::frame_words(carry_, chunk, [&](const std::uint8_t* p, std::size_t n) {
-    decode_words(p, n, events, triggers);
-  });
-  stats_.events += events.size() - events_before;
-  stats_.triggers += triggers.size() - triggers_before;
+  detail::decode_chunk(
+      carry_, chunk, stats_, events, triggers,
+      [&](const std::uint8_t* p, std::size_t n) { decode_words(p, n, events, triggers); });
 }
 
 void Evt21Decoder::decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
                                 std::vector<TriggerEvent>& triggers) {
-  std::size_t i = 0;
-  while (!synced_ && i < n) {
-    const auto w = detail::load_le<std::uint64_t>(p + 8 * i);
-    if ((w >> 60) == kTimeHigh) {
-      synced_ = true;
-      break;
-    }
-    ++stats_.skipped_words;
-    ++i;
-  }
+  std::size_t i = detail::sync_to_time_high<std::uint64_t>(p, n, kTimeHigh, synced_, stats_);
   const std::uint32_t max_x = detail::limit(geometry_.width, detail::kCoordLimit);
   const std::uint32_t max_y = detail::limit(geometry_.height, detail::kCoordLimit);
   constexpr std::size_t kBlock = 256;

@@ -33,29 +33,15 @@ constexpr std::size_t kStageWords = 512;
 
 void Evt3Decoder::decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
                          std::vector<TriggerEvent>& triggers) {
-  stats_.bytes += chunk.size();
-  const std::size_t events_before = events.size();
-  const std::size_t triggers_before = triggers.size();
-  detail::frame_words(carry_, chunk, [&](const std::uint8_t* p, std::size_t n) {
-    decode_words(p, n, events, triggers);
-  });
-  stats_.events += events.size() - events_before;
-  stats_.triggers += triggers.size() - triggers_before;
+  detail::decode_chunk(
+      carry_, chunk, stats_, events, triggers,
+      [&](const std::uint8_t* p, std::size_t n) { decode_words(p, n, events, triggers); });
 }
 
 void Evt3Decoder::decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
                                std::vector<TriggerEvent>& triggers) {
-  std::size_t i = 0;
   // Mid-stream start: nothing is meaningful before the first TIME_HIGH.
-  while (!synced_ && i < n) {
-    const auto w = detail::load_le<std::uint16_t>(p + 2 * i);
-    if ((w >> 12) == kTimeHigh) {
-      synced_ = true;
-      break;
-    }
-    ++stats_.skipped_words;
-    ++i;
-  }
+  std::size_t i = detail::sync_to_time_high<std::uint16_t>(p, n, kTimeHigh, synced_, stats_);
   if (i == n) return;
   // Events go to a fixed staging area first (raw stores, no capacity checks), then to `events`
   // in one bulk insert per block.

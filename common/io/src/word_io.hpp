@@ -88,4 +88,36 @@ inline std::uint32_t limit(std::uint16_t dim, std::uint32_t field_limit) noexcep
   return dim != 0 ? dim : field_limit;
 }
 
+/// Feeds the whole words of `chunk` to `words(p, n)` (see frame_words) and adds the chunk's
+/// bytes and the events and triggers it appended to `stats`.
+template <std::size_t W, class Words>
+void decode_chunk(WordCarry<W>& carry, std::span<const std::uint8_t> chunk, DecodeStats& stats,
+                  const std::vector<Event>& events, const std::vector<TriggerEvent>& triggers,
+                  Words&& words) {
+  stats.bytes += chunk.size();
+  const std::size_t events_before = events.size();
+  const std::size_t triggers_before = triggers.size();
+  frame_words(carry, chunk, words);
+  stats.events += events.size() - events_before;
+  stats.triggers += triggers.size() - triggers_before;
+}
+
+/// Until `synced`, skips words (counted in stats.skipped_words) up to the first one whose type
+/// (the top 4 bits) is `time_high`; returns the index of the first word to decode.
+template <class Word>
+std::size_t sync_to_time_high(const std::uint8_t* p, std::size_t n, unsigned time_high,
+                              bool& synced, DecodeStats& stats) {
+  constexpr int kTypeShift = 8 * sizeof(Word) - 4;
+  std::size_t i = 0;
+  while (!synced && i < n) {
+    if ((load_le<Word>(p + sizeof(Word) * i) >> kTypeShift) == time_high) {
+      synced = true;
+      break;
+    }
+    ++stats.skipped_words;
+    ++i;
+  }
+  return i;
+}
+
 }  // namespace evfuse::io::detail

@@ -1,6 +1,7 @@
 #include "evfuse/service/health.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace evfuse::service {
 
@@ -9,7 +10,7 @@ constexpr std::size_t kMaxLatencySamples = 4096;
 
 double quantile(std::vector<double>& v, double q) {
   if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(q * static_cast<double>(v.size() - 1) + 0.5);
+  const auto k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
   return v[k];
 }

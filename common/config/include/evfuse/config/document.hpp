@@ -49,7 +49,7 @@ struct DocumentState;
 /// @brief A map node of a document at a key path. Reads mark keys as known.
 class Node {
  public:
-  Node(std::shared_ptr<DocumentState> doc, YAML::Node node, std::string path);
+  Node(std::shared_ptr<DocumentState> doc, const YAML::Node& node, std::string path);
 
   /// @brief Reads the required scalar `key` as T (bool, integers, double, std::string).
   template <class T>

@@ -115,6 +115,10 @@ class Publisher {
 
  private:
   struct State {
+    State(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* e)
+        : participant(std::move(p)), writer(e) {}
+    State(const State&) = delete;
+    State& operator=(const State&) = delete;
     std::shared_ptr<Participant> participant;
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
     std::atomic<std::uint64_t> loan_failures{0};
@@ -127,10 +131,7 @@ class Publisher {
   };
 
   Publisher(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* w)
-      : state_(std::make_unique<State>()) {
-    state_->participant = std::move(p);
-    state_->writer = w;
-  }
+      : state_(std::make_unique<State>(std::move(p), w)) {}
 
   std::unique_ptr<State> state_;
 };

@@ -131,6 +131,10 @@ class Subscriber {
 
  private:
   struct State {
+    State(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataReader* e)
+        : participant(std::move(p)), reader(e) {}
+    State(const State&) = delete;
+    State& operator=(const State&) = delete;
     std::shared_ptr<Participant> participant;
     eprosima::fastdds::dds::DataReader* reader = nullptr;
     std::atomic<std::uint64_t> received{0};
@@ -141,10 +145,7 @@ class Subscriber {
   };
 
   Subscriber(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataReader* r)
-      : state_(std::make_unique<State>()) {
-    state_->participant = std::move(p);
-    state_->reader = r;
-  }
+      : state_(std::make_unique<State>(std::move(p), r)) {}
 
   std::unique_ptr<State> state_;
 };

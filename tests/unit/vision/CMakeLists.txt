@@ -1,0 +1,5 @@
+evfuse_add_test(test_vision
+  SOURCES test_frame_difference.cpp test_motion_vtest.cpp test_intrinsics.cpp
+  LIBS evfuse_vision opencv_core opencv_imgproc opencv_imgcodecs opencv_videoio)
+target_compile_definitions(test_vision PRIVATE
+  EVFUSE_OPENCV_SAMPLES_DIR="/usr/share/doc/opencv-doc/examples/data")
