@@ -76,8 +76,8 @@ void CameraMotionRejector::build_pyramid(const cv::Mat& gray, cv::Mat& work,
     base = &work;
   }
   cv::buildOpticalFlowPyramid(*base, pyramid, cv::Size(params_.lk_window, params_.lk_window),
-                              params_.lk_levels, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, false);
+                              params_.lk_levels, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
+                              false);
 }
 
 GlobalMotion CameraMotionRejector::track(const cv::Mat& prev_work,
@@ -95,7 +95,8 @@ GlobalMotion CameraMotionRejector::track(const cv::Mat& prev_work,
   const cv::Size win(params_.lk_window, params_.lk_window);
   cv::calcOpticalFlowPyrLK(
       prev_pyramid, cur_pyramid, prev_points_, cur_points_, status_, errors_, win,
-      params_.lk_levels, cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
+      params_.lk_levels,
+      cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01));
 
   // Valid tracks, in full-resolution pixels.
   std::vector<cv::Point2d> from;

@@ -5,10 +5,10 @@
 #include <limits>
 #include <sstream>
 
+#include <yaml-cpp/yaml.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include "evfuse/config/document.hpp"
 
@@ -74,8 +74,8 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
   }
   if (image_points.size() < 3) {
     return Error{"calibrate_chessboard: a board was found in only " +
-                 std::to_string(image_points.size()) + " of " +
-                 std::to_string(image_paths.size()) + " images (need at least 3)"};
+                 std::to_string(image_points.size()) + " of " + std::to_string(image_paths.size()) +
+                 " images (need at least 3)"};
   }
 
   cv::Mat k;
@@ -83,8 +83,8 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
   std::vector<cv::Mat> rvecs;
   std::vector<cv::Mat> tvecs;
   try {
-    r.rms_px = cv::calibrateCamera(object_points, image_points, r.image_size, k, dist, rvecs,
-                                   tvecs, 0);
+    r.rms_px =
+        cv::calibrateCamera(object_points, image_points, r.image_size, k, dist, rvecs, tvecs, 0);
   } catch (const cv::Exception& e) {
     return Error{std::string("calibrate_chessboard: calibrateCamera failed: ") + e.what()};
   }
@@ -107,7 +107,8 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
 Status write_intrinsics_yaml(const std::string& path, const IntrinsicsResult& r) {
   YAML::Emitter out;
   out.SetDoublePrecision(std::numeric_limits<double>::max_digits10);
-  out << YAML::Comment("evfuse camera intrinsics: pinhole + OpenCV distortion model") << YAML::Newline;
+  out << YAML::Comment("evfuse camera intrinsics: pinhole + OpenCV distortion model")
+      << YAML::Newline;
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << kFormat;
   out << YAML::Key << "image_width" << YAML::Value << r.image_size.width;

@@ -25,8 +25,9 @@ void clear_outside(cv::Mat& mask, const cv::Rect& region) {
 }
 
 double fraction(const cv::Mat& mask) {
-  return mask.empty() ? 0.0 : static_cast<double>(cv::countNonZero(mask)) /
-                                  static_cast<double>(mask.total());
+  return mask.empty()
+             ? 0.0
+             : static_cast<double>(cv::countNonZero(mask)) / static_cast<double>(mask.total());
 }
 
 }  // namespace
@@ -40,8 +41,9 @@ config::Issues MotionPipeline::Params::validate() const {
   if (knn) append(knn_params.validate(), "motion.");
   if (gate_by_tracks) {
     if (!stabilise) {
-      issues.push_back({"motion.gate_by_tracks", "needs motion.stabilise (the tracks come from "
-                                                 "camera-motion rejection)"});
+      issues.push_back({"motion.gate_by_tracks",
+                        "needs motion.stabilise (the tracks come from "
+                        "camera-motion rejection)"});
     }
     config::require_range(issues, "motion.gate_radius_px", gate_radius_px, 0, 200);
   }

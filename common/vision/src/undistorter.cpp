@@ -39,8 +39,8 @@ void Undistorter::process(const cv::Mat& in, cv::Mat& out) const {
 cv::Point2d Undistorter::undistort_point(cv::Point2d distorted) const {
   std::vector<cv::Point2d> src{distorted};
   std::vector<cv::Point2d> dst;
-  cv::undistortPoints(src, dst, cv::Mat(in_.camera_matrix), cv::Mat(in_.distortion),
-                      cv::noArray(), cv::Mat(new_k_));
+  cv::undistortPoints(src, dst, cv::Mat(in_.camera_matrix), cv::Mat(in_.distortion), cv::noArray(),
+                      cv::Mat(new_k_));
   return dst.front();
 }
 

@@ -65,8 +65,8 @@ TEST(VisionTwoFrame, OpeningRemovesIsolatedPixels) {
   TwoFrameMotion m(p);
   cv::Mat a = cv::Mat::zeros(12, 12, CV_8UC1);
   cv::Mat b = a.clone();
-  b.at<std::uint8_t>(1, 1) = 200;                    // a speck
-  b(cv::Rect(5, 5, 5, 5)).setTo(200);                // a blob
+  b.at<std::uint8_t>(1, 1) = 200;      // a speck
+  b(cv::Rect(5, 5, 5, 5)).setTo(200);  // a blob
   cv::Mat mask;
   m.process(a, mask);
   ASSERT_TRUE(m.process(b, mask));

@@ -34,14 +34,14 @@ namespace evfuse::vision {
 /// @brief Calibrated intrinsics and how they were obtained.
 struct IntrinsicsResult {
   cv::Matx33d camera_matrix = cv::Matx33d::eye();  ///< K, pixels.
-  std::vector<double> distortion;                   ///< OpenCV order (k1, k2, p1, p2, k3, ...).
-  cv::Size image_size;                              ///< Size of the calibration images.
-  double rms_px = 0;                                ///< RMS reprojection error over all corners.
-  cv::Size board_inner_corners;        ///< Chessboard inner corners (columns, rows); 0 if unknown.
-  double square_mm = 0;                ///< Chessboard square side; 0 if unknown.
-  std::vector<std::string> used_images;      ///< Images whose board was found, in input order.
-  std::vector<double> per_image_rms_px;      ///< RMS reprojection error per used image.
-  std::vector<std::string> rejected_images;  ///< Unreadable, wrong size, or no board found.
+  std::vector<double> distortion;                  ///< OpenCV order (k1, k2, p1, p2, k3, ...).
+  cv::Size image_size;                             ///< Size of the calibration images.
+  double rms_px = 0;                               ///< RMS reprojection error over all corners.
+  cv::Size board_inner_corners;  ///< Chessboard inner corners (columns, rows); 0 if unknown.
+  double square_mm = 0;          ///< Chessboard square side; 0 if unknown.
+  std::vector<std::string> used_images;        ///< Images whose board was found, in input order.
+  std::vector<double> per_image_rms_px;        ///< RMS reprojection error per used image.
+  std::vector<std::string> rejected_images;    ///< Unreadable, wrong size, or no board found.
   std::vector<std::string> rejection_reasons;  ///< One per rejected image.
 
   friend bool operator==(const IntrinsicsResult&, const IntrinsicsResult&) = default;

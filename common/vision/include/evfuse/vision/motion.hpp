@@ -179,15 +179,15 @@ enum class GlobalModel : std::uint8_t {
 /// @brief The camera motion between two frames and the flow statistics behind it.
 struct GlobalMotion {
   cv::Matx23d transform = cv::Matx23d(1, 0, 0, 0, 1, 0);  ///< Previous -> current pixel coords.
-  cv::Point2d shift{0, 0};       ///< Translation part of `transform`, pixels.
-  bool valid = false;            ///< Enough tracks to estimate (else identity is assumed).
-  bool compensated = false;      ///< The previous frame was warped (motion above tolerance).
-  int features = 0;              ///< Shi-Tomasi corners found in the previous frame.
-  int tracked = 0;               ///< Corners Lucas-Kanade tracked into the current frame.
-  int camera_vectors = 0;        ///< Tracks classified as camera motion.
-  int moving_vectors = 0;        ///< Tracks classified as object motion (longer than median+C).
-  double median_length_px = 0;   ///< Median of the classified lengths (full-resolution pixels).
-  cv::Rect valid_region;         ///< Part of the current frame that the warped previous covers.
+  cv::Point2d shift{0, 0};      ///< Translation part of `transform`, pixels.
+  bool valid = false;           ///< Enough tracks to estimate (else identity is assumed).
+  bool compensated = false;     ///< The previous frame was warped (motion above tolerance).
+  int features = 0;             ///< Shi-Tomasi corners found in the previous frame.
+  int tracked = 0;              ///< Corners Lucas-Kanade tracked into the current frame.
+  int camera_vectors = 0;       ///< Tracks classified as camera motion.
+  int moving_vectors = 0;       ///< Tracks classified as object motion (longer than median+C).
+  double median_length_px = 0;  ///< Median of the classified lengths (full-resolution pixels).
+  cv::Rect valid_region;        ///< Part of the current frame that the warped previous covers.
   std::vector<cv::Point2f> moving_points;  ///< Current-frame positions of the object tracks.
 };
 
@@ -200,19 +200,19 @@ class CameraMotionRejector {
  public:
   /// @brief Configuration; keys are reported under "camera_motion.".
   struct Params {
-    int max_features = 400;        ///< Shi-Tomasi: at most this many corners.
-    double quality_level = 0.01;   ///< Shi-Tomasi: relative corner-quality threshold (0, 1).
-    double min_distance_px = 10;   ///< Shi-Tomasi: minimum corner spacing (full-res pixels).
-    int block_size = 3;            ///< Shi-Tomasi: covariation window.
-    int lk_window = 21;            ///< Lucas-Kanade window side (odd, at the working scale).
-    int lk_levels = 3;             ///< Lucas-Kanade pyramid levels above the base.
-    double c_px = 0.5;             ///< C (paper: 0.5 px), full-resolution pixels.
+    int max_features = 400;       ///< Shi-Tomasi: at most this many corners.
+    double quality_level = 0.01;  ///< Shi-Tomasi: relative corner-quality threshold (0, 1).
+    double min_distance_px = 10;  ///< Shi-Tomasi: minimum corner spacing (full-res pixels).
+    int block_size = 3;           ///< Shi-Tomasi: covariation window.
+    int lk_window = 21;           ///< Lucas-Kanade window side (odd, at the working scale).
+    int lk_levels = 3;            ///< Lucas-Kanade pyramid levels above the base.
+    double c_px = 0.5;            ///< C (paper: 0.5 px), full-resolution pixels.
     FlowRule rule = FlowRule::kResidual;
     GlobalModel model = GlobalModel::kTranslation;
-    double scale = 1.0;            ///< Corners and flow run on the frame resized by this factor
-                                   ///< in (0, 1]; all outputs are in full-resolution pixels.
-    int min_tracks = 8;            ///< Fewer camera-motion tracks: identity, valid = false.
-    double tolerance_px = 0.1;     ///< No warp when every pixel moves less than this.
+    double scale = 1.0;         ///< Corners and flow run on the frame resized by this factor
+                                ///< in (0, 1]; all outputs are in full-resolution pixels.
+    int min_tracks = 8;         ///< Fewer camera-motion tracks: identity, valid = false.
+    double tolerance_px = 0.1;  ///< No warp when every pixel moves less than this.
 
     /// @brief Range checks.
     config::Issues validate() const;
@@ -263,9 +263,9 @@ struct MotionDiagnostics {
 
 /// @brief One pipeline step's output.
 struct MotionResult {
-  bool ready = false;         ///< False until enough frames were seen (2, or 3 for kThreeFrame).
-  cv::Mat difference;         ///< Two- or three-frame mask on the stabilised frames.
-  cv::Mat mask;               ///< Final mask: difference, AND KNN foreground, gated by tracks.
+  bool ready = false;  ///< False until enough frames were seen (2, or 3 for kThreeFrame).
+  cv::Mat difference;  ///< Two- or three-frame mask on the stabilised frames.
+  cv::Mat mask;        ///< Final mask: difference, AND KNN foreground, gated by tracks.
   MotionDiagnostics diagnostics;
 };
 
@@ -284,14 +284,14 @@ class MotionPipeline {
   /// @brief Configuration; keys are reported under "motion.".
   struct Params {
     Difference difference = Difference::kTwoFrame;
-    DifferenceParams mask;                 ///< Threshold, blur and clean-up.
-    bool stabilise = true;                 ///< Camera-motion rejection before differencing.
-    CameraMotionRejector::Params camera;   ///< Used when stabilise.
-    bool knn = false;                      ///< AND with the KNN foreground.
-    KnnRefinement::Params knn_params;      ///< Used when knn.
-    bool gate_by_tracks = false;           ///< Keep only connected mask regions with an
-                                           ///< object-motion track within gate_radius_px (needs
-                                           ///< stabilise).
+    DifferenceParams mask;                ///< Threshold, blur and clean-up.
+    bool stabilise = true;                ///< Camera-motion rejection before differencing.
+    CameraMotionRejector::Params camera;  ///< Used when stabilise.
+    bool knn = false;                     ///< AND with the KNN foreground.
+    KnnRefinement::Params knn_params;     ///< Used when knn.
+    bool gate_by_tracks = false;          ///< Keep only connected mask regions with an
+                                          ///< object-motion track within gate_radius_px (needs
+                                          ///< stabilise).
     int gate_radius_px = 12;
 
     /// @brief Range checks of every enabled stage.
