@@ -2,6 +2,8 @@
 // mid-stream while the publisher keeps its rate; a killed publisher's segment is cleaned up.
 #include <signal.h>
 
+#include <iostream>
+
 #include "helpers.hpp"
 
 namespace evfuse::it {
@@ -24,7 +26,8 @@ TEST(DdsFrames, FiveHundredFramesZeroCopyAllChecksumsCorrect) {
   EXPECT_EQ(s["checksum_ok"], 500);
   EXPECT_EQ(s["corrupted"], 0);
   EXPECT_EQ(s["overwritten"], 0);
-  RecordProperty("latency_median_ms", std::to_string(s["latency_median_ms"].get<double>()));
+  std::cout << "received " << s["received"] << ", checksum ok " << s["checksum_ok"]
+            << ", median latency " << s["latency_median_ms"] << " ms" << std::endl;
 }
 
 TEST(DdsFrames, PublisherKeepsRateWhenSubscriberIsKilled) {
@@ -45,6 +48,10 @@ TEST(DdsFrames, PublisherKeepsRateWhenSubscriberIsKilled) {
   EXPECT_EQ(p["published"], frames);
   const auto per_second = p["per_second"].get<std::vector<int>>();
   ASSERT_GE(per_second.size(), 9u);
+  std::cout << "publisher frames per second:";
+  for (int n : per_second) std::cout << " " << n;
+  std::cout << "; late subscriber received " << s["received"] << ", checksum ok "
+            << s["checksum_ok"] << std::endl;
   for (std::size_t i = 0; i + 1 < per_second.size(); ++i) {  // last window is partial
     EXPECT_GE(per_second[i], 48) << "second " << i;
   }
