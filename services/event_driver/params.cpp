@@ -80,7 +80,7 @@ config::Issues Params::validate() const {
     issues.push_back({"output.triggers_topic", "expected a topic"});
   }
   if (anti_flicker) {
-    for (auto i : anti_flicker->validate()) issues.push_back(i);
+    for (const auto& i : anti_flicker->validate()) issues.push_back(i);
   }
   return issues;
 }

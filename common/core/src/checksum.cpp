@@ -19,7 +19,7 @@ std::uint64_t checksum64(std::span<const std::uint8_t> bytes) noexcept {
   const std::size_t n = bytes.size();
   std::size_t i = 0;
   for (; i + 32 <= n; i += 32) {
-    for (int k = 0; k < 4; ++k) {
+    for (std::size_t k = 0; k < 4; ++k) {
       std::uint64_t w;
       std::memcpy(&w, bytes.data() + i + 8 * k, 8);
       lanes[k] = mix(lanes[k], w);

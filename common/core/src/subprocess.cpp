@@ -13,8 +13,6 @@
 #include <sstream>
 #include <thread>
 
-extern char** environ;
-
 namespace evfuse {
 
 namespace {
@@ -42,12 +40,18 @@ std::vector<std::string> merged_env(const std::map<std::string, std::string>& ex
     const std::string key = kv.substr(0, kv.find('='));
     if (!extra.count(key)) out.push_back(kv);
   }
-  for (const auto& [k, v] : extra) out.push_back(k + "=" + v);
+  for (const auto& [k, v] : extra) {
+    std::string kv = k;
+    kv += '=';
+    kv += v;
+    out.push_back(std::move(kv));
+  }
   return out;
 }
 
 std::vector<char*> c_array(std::vector<std::string>& v) {
   std::vector<char*> out;
+  out.reserve(v.size() + 1);
   for (auto& s : v) out.push_back(s.data());
   out.push_back(nullptr);
   return out;

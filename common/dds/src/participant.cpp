@@ -64,7 +64,7 @@ Participant::~Participant() {
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
 
-Result<fdds::Topic*> Participant::topic(const std::string& name, fdds::TypeSupport type) {
+Result<fdds::Topic*> Participant::topic(const std::string& name, const fdds::TypeSupport& type) {
   std::lock_guard lock(mutex_);
   if (auto it = topics_.find(name); it != topics_.end()) return it->second;
   if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {

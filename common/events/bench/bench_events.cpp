@@ -70,7 +70,7 @@ std::vector<Event> make_scene(int density) {
         for (int n = 0; n < density * c.w / 8; ++n) {
           const int xi = static_cast<int>(x) + static_cast<int>(u01(rng) * c.w);
           if (xi >= 0 && xi < kSensor.width)
-            v.push_back(make(t_ms * 1000 + jitter(rng) * 2, xi, y,
+            v.push_back(make(static_cast<std::int64_t>(t_ms) * 1000 + jitter(rng) * 2, xi, y,
                              u01(rng) < 0.5 ? Polarity::kOn : Polarity::kOff));
         }
       }

@@ -36,7 +36,7 @@ std::vector<std::uint8_t> synthetic_evt3() {
   std::vector<Event> events;
   std::int64_t t = 0;
   while (events.size() < 4'000'000) {
-    t += rng() % 2;
+    t += static_cast<std::int64_t>(rng() % 2);
     const auto y = static_cast<std::uint16_t>(rng() % 720);
     auto x = static_cast<std::uint16_t>(rng() % 1200);
     const auto p = (rng() & 1) != 0 ? evfuse::Polarity::kOn : evfuse::Polarity::kOff;

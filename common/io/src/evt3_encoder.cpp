@@ -137,9 +137,11 @@ std::string make_evt3_header(SensorSize geometry,
                              std::span<const std::pair<std::string, std::string>> extra) {
   const std::string w = std::to_string(geometry.width);
   const std::string h = std::to_string(geometry.height);
-  std::string out =
-      "% evt 3.0\n% format EVT3;height=" + h + ";width=" + w + "\n% geometry " + w + "x" + h + "\n";
-  for (const auto& [key, value] : extra) out += "% " + key + " " + value + "\n";
+  std::string out = "% evt 3.0\n% format EVT3;height=";
+  out.append(h).append(";width=").append(w).append("\n% geometry ");
+  out.append(w).append("x").append(h).append("\n");
+  for (const auto& [key, value] : extra)
+    out.append("% ").append(key).append(" ").append(value).append("\n");
   out += "% end\n";
   return out;
 }

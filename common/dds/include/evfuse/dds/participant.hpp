@@ -41,7 +41,7 @@ class Participant {
 
   /// @brief Finds or creates a topic of the given type (registering the type once).
   Result<eprosima::fastdds::dds::Topic*> topic(const std::string& name,
-                                               eprosima::fastdds::dds::TypeSupport type);
+                                               const eprosima::fastdds::dds::TypeSupport& type);
 
   eprosima::fastdds::dds::DomainParticipant* raw() const { return participant_; }
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
