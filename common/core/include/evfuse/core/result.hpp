@@ -31,6 +31,7 @@ class [[nodiscard]] Result {
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
+  const T& operator*() const& { return value(); }
 
   /// @brief The error; only valid when !ok().
   const Error& error() const { return std::get<Error>(v_); }
