@@ -9,7 +9,8 @@ evfuse_add_common_library(evfuse_events
   src/accumulator.cpp
   src/alignment.cpp
   src/packetizer.cpp
-  src/filter_chain.cpp)
+  src/filter_chain.cpp
+  src/time_guard.cpp)
 target_link_libraries(evfuse_events
   PUBLIC evfuse_core evfuse_config opencv_core
   PRIVATE opencv_imgproc opencv_calib3d)

@@ -25,6 +25,11 @@ output:
   wait_for_subscribers_s: 5.0   # s to wait for an events subscriber before replay starts
   match_settle_s: 0.5           # s after the first match, so the reader also matches the writer
                                 # (volatile topics: what is sent before that is not delivered)
+time_guard:                     # keeps sensor time ordered; corrupt time words cause jumps
+  clamp_back_s: 0.001           # s, backward steps up to this are clamped (sensors step back a bit)
+  max_jump_s: 0.5               # s, a jump (either way) larger than this is held as suspect ...
+  confirm_s: 0.02               # s, ... and kept once the held run spans this much sensor time
+                                # (a corrupt time word lasts to the next one: 64 us EVT2, 4 ms EVT3)
 anti_flicker:                   # removes pixels blinking at mains-driven light frequencies
   enabled: false
   mains_hz: [100, 120]          # Hz, flicker frequencies (twice the mains frequency)

@@ -7,6 +7,7 @@
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/events/anti_flicker_filter.hpp"
 #include "evfuse/events/packetizer.hpp"
+#include "evfuse/events/time_guard.hpp"
 #include "evfuse/io/event_source.hpp"
 #include "evfuse/service/runtime.hpp"
 #include "params.hpp"
@@ -28,7 +29,8 @@ class Driver {
         events_pub_(std::move(events)),
         triggers_pub_(std::move(triggers)),
         clock_(p.source.speed),
-        packetizer_({p.output.packet_duration, p.output.max_events}) {
+        packetizer_({p.output.packet_duration, p.output.max_events}),
+        guard_(p.time_guard) {
     if (p.anti_flicker) {
       auto af = *p.anti_flicker;
       af.sensor = source_->geometry();
@@ -56,8 +58,9 @@ class Driver {
     if (!rt_.stop_requested()) packetizer_.flush([this](const events::Slice& s) { send(s); });
     rt_.log().info(
         "replay done: {} events in {} packets, {} trigger edges, {} corrupt words, {} "
-        "events dropped",
-        published_events_, packet_seq_, trigger_count_, source_->errors(), dropped_total_);
+        "events dropped, {} events with corrupt time dropped, {} clamped",
+        published_events_, packet_seq_, trigger_count_, source_->errors(), dropped_total_,
+        guard_.dropped(), guard_.stats().clamped);
     return 0;
   }
 
@@ -72,6 +75,15 @@ class Driver {
                    p_.source.speed, events_pub_.matched());
   }
 
+  void report_time_faults() {
+    const std::uint64_t n = guard_.dropped();
+    if (n > guard_dropped_seen_) {
+      rt_.health().add_errors(n - guard_dropped_seen_);
+      rt_.log().warn("time guard: {} events with corrupt time dropped so far", n);
+      guard_dropped_seen_ = n;
+    }
+  }
+
   void report_errors() {
     const std::uint64_t e = source_->errors();
     if (e > errors_seen_) {
@@ -82,10 +94,13 @@ class Driver {
   }
 
   void step() {
-    std::span<const Event> batch = decoded_;
+    ordered_.clear();
+    guard_.process(decoded_, ordered_);
+    report_time_faults();
+    std::span<const Event> batch = ordered_;
     if (anti_flicker_) {
       filtered_.clear();
-      anti_flicker_->process(decoded_, filtered_);
+      anti_flicker_->process(ordered_, filtered_);
       batch = filtered_;
     }
     if (!clock_.started() && !batch.empty()) {
@@ -139,11 +154,13 @@ class Driver {
   TriggerPub triggers_pub_;
   ReplayClock clock_;
   events::Packetizer packetizer_;
+  events::TimeGuard guard_;
   std::optional<events::AntiFlickerFilter> anti_flicker_;
-  std::vector<Event> decoded_, filtered_;
+  std::vector<Event> decoded_, ordered_, filtered_;
   std::vector<TriggerEvent> triggers_;
   std::uint64_t packet_seq_ = 0, trigger_seq_ = 0, trigger_count_ = 0;
   std::uint64_t published_events_ = 0, dropped_total_ = 0, errors_seen_ = 0;
+  std::uint64_t guard_dropped_seen_ = 0;
   std::uint32_t dropped_since_last_ = 0;
 };
 

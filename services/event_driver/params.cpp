@@ -43,6 +43,7 @@ Params Params::from_yaml(const config::Node& root) {
   p.dds = config::DdsSection::from_yaml(root.section("dds"));
   p.source = source_from_yaml(root.section("source"));
   p.output = output_from_yaml(root.section("output"));
+  p.time_guard = events::time_guard_from_yaml(root.section("time_guard"));
   const auto af = root.section("anti_flicker");
   // The geometry is known once the file is open; validate with the configured or a VGA one.
   const SensorSize g = p.source.geometry.width > 0 ? p.source.geometry : SensorSize{640, 480};
@@ -79,6 +80,7 @@ config::Issues Params::validate() const {
   if (output.triggers_topic.empty()) {
     issues.push_back({"output.triggers_topic", "expected a topic"});
   }
+  for (const auto& i : time_guard.validate()) issues.push_back(i);
   if (anti_flicker) {
     for (const auto& i : anti_flicker->validate()) issues.push_back(i);
   }

@@ -8,6 +8,7 @@
 
 #include "evfuse/config/common_params.hpp"
 #include "evfuse/events/anti_flicker_filter.hpp"
+#include "evfuse/events/time_guard.hpp"
 #include "evfuse/io/format.hpp"
 
 namespace evfuse::event_driver {
@@ -41,6 +42,7 @@ struct Params {
   config::DdsSection dds;
   SourceParams source;
   OutputParams output;
+  events::TimeGuard::Params time_guard;
   std::optional<events::AntiFlickerFilter::Params> anti_flicker;
 
   static Params from_yaml(const config::Node& root);

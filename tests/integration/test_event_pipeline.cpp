@@ -58,9 +58,16 @@ struct Setup {
 };
 
 /// @brief The frames event_frames should publish, computed offline with the same YAML.
-std::map<std::int64_t, cv::Mat> offline_frames(const std::string& recording,
-                                               const std::filesystem::path& frames_cfg,
-                                               SensorSize sensor) {
+struct Offline {
+  std::map<std::int64_t, cv::Mat> frames;
+  std::uint64_t events = 0;  ///< events the driver publishes (after its time guard)
+};
+
+Offline offline_frames(const std::string& recording, const Setup& s, SensorSize sensor) {
+  const auto& frames_cfg = s.frames_cfg;
+  auto driver_doc = config::Document::open(s.driver_cfg);
+  EXPECT_TRUE(driver_doc.ok());
+  events::TimeGuard guard(events::time_guard_from_yaml(driver_doc->root().section("time_guard")));
   auto doc = config::Document::open(frames_cfg);
   EXPECT_TRUE(doc.ok());
   events::FilterChain chain(
@@ -69,22 +76,25 @@ std::map<std::int64_t, cv::Mat> offline_frames(const std::string& recording,
       events::accumulator_from_yaml(doc->root().section("accumulation"), sensor));
   io::EventFileReader reader;
   EXPECT_TRUE(reader.open(recording).ok());
-  std::vector<Event> ev, kept;
+  std::vector<Event> ev, ordered, kept;
   std::vector<TriggerEvent> trig;
   std::vector<events::Frame> frames;
+  Offline out;
   Microseconds last{};
   while (true) {
     ev.clear();
     auto n = reader.read_next(ev, trig, 1 << 16);
     if (!n.ok() || n.value() == 0) break;
+    ordered.clear();
+    guard.process(ev, ordered);
+    out.events += ordered.size();
     kept.clear();
-    chain.process(ev, kept);
+    chain.process(ordered, kept);
     acc.push(kept, frames);
-    if (!ev.empty()) last = ev.back().t;
+    if (!ordered.empty()) last = ordered.back().t;
   }
   acc.flush(last, frames);
-  std::map<std::int64_t, cv::Mat> out;
-  for (auto& f : frames) out[f.t.count()] = f.image;
+  for (auto& f : frames) out.frames[f.t.count()] = f.image;
   return out;
 }
 
@@ -137,32 +147,40 @@ Received run_pipeline(const Setup& s) {
   return r;
 }
 
-void expect_pipeline_matches_offline(const std::string& name, SensorSize sensor, int min_events,
-                                     std::size_t expected_triggers) {
-  const std::string recording = kData + "/" + name;
-  if (!std::filesystem::exists(recording)) GTEST_SKIP() << "missing test data: " << recording;
+void expect_recording_matches_offline(const std::string& recording, SensorSize sensor,
+                                      int min_events, std::size_t expected_triggers) {
   Setup s(recording, sensor, min_events);
   const auto decoded = io::inspect(recording);
   ASSERT_TRUE(decoded.ok());
   const Received r = run_pipeline(s);
 
   const auto report = nlohmann::json::parse(read_text(s.report));
-  EXPECT_EQ(report["events_received"].get<std::uint64_t>(), decoded->events);
+  const Offline offline = offline_frames(recording, s, sensor);
+  EXPECT_EQ(report["events_received"].get<std::uint64_t>(), offline.events);
+  if (decoded->errors == 0) {
+    EXPECT_EQ(offline.events, decoded->events);  // the guard drops nothing from clean files
+  }
   EXPECT_EQ(report["sequence_gaps"], 0);
   EXPECT_EQ(report["overwritten"], 0);
   EXPECT_EQ(report["malformed_packets"], 0);
 
-  const auto offline = offline_frames(recording, s.frames_cfg, sensor);
-  ASSERT_FALSE(offline.empty());
-  EXPECT_EQ(report["frames_published"].get<std::size_t>(), offline.size());
-  EXPECT_EQ(r.frames.size(), offline.size());
+  ASSERT_FALSE(offline.frames.empty());
+  EXPECT_EQ(report["frames_published"].get<std::size_t>(), offline.frames.size());
+  EXPECT_EQ(r.frames.size(), offline.frames.size());
   for (const auto& [t, img] : r.frames) {
-    auto it = offline.find(t);
-    ASSERT_NE(it, offline.end()) << "frame at t=" << t << " not computed offline";
+    auto it = offline.frames.find(t);
+    ASSERT_NE(it, offline.frames.end()) << "frame at t=" << t << " not computed offline";
     ASSERT_EQ(img.size(), it->second.size());
     EXPECT_EQ(cv::countNonZero(img != it->second), 0) << "frame at t=" << t << " differs";
   }
   EXPECT_EQ(r.triggers.size(), expected_triggers);
+}
+
+void expect_pipeline_matches_offline(const std::string& name, SensorSize sensor, int min_events,
+                                     std::size_t expected_triggers) {
+  const std::string recording = kData + "/" + name;
+  if (!std::filesystem::exists(recording)) GTEST_SKIP() << "missing test data: " << recording;
+  expect_recording_matches_offline(recording, sensor, min_events, expected_triggers);
 }
 
 TEST(EventPipeline, Evt2RecordingArrivesCompleteAndFramesMatchOffline) {
@@ -172,6 +190,26 @@ TEST(EventPipeline, Evt2RecordingArrivesCompleteAndFramesMatchOffline) {
 TEST(EventPipeline, Evt3RecordingWithTriggers) {
   // Sparse recording: the paper's E = 30 keeps nothing, so use E = 3.
   expect_pipeline_matches_offline("evt3_with_triggers_1280x720.raw", {1280, 720}, 3, 2);
+}
+
+}  // namespace
+}  // namespace evfuse::it
+
+namespace evfuse::it {
+namespace {
+
+TEST(EventPipeline, DamagedRecordingIsDecodedUpToTheDamageAndNothingCrashes) {
+  const std::string original = kData + "/gen3_640x480.evt2.raw";
+  if (!std::filesystem::exists(original)) GTEST_SKIP() << "missing test data: " << original;
+  TempDir dir;
+  std::string bytes = read_text(original);
+  for (std::size_t i = 0; i < 256; ++i) bytes[bytes.size() / 3 + 4 * i + 3] = '\xF0';
+  bytes.resize(bytes.size() - 2);
+  const auto damaged = dir.write("damaged.evt2.raw", bytes);
+  const auto summary = io::inspect(damaged);
+  ASSERT_TRUE(summary.ok());
+  ASSERT_GT(summary->errors, 0u);
+  expect_recording_matches_offline(damaged.string(), {640, 480}, 30, 0);
 }
 
 }  // namespace

@@ -44,6 +44,10 @@ Accumulator::Params accumulator_from_yaml(const config::Node& n, SensorSize sens
   return a;
 }
 
+TimeGuard::Params time_guard_from_yaml(const config::Node& n) {
+  return {us(n, "clamp_back_s"), us(n, "max_jump_s"), us(n, "confirm_s")};
+}
+
 AntiFlickerFilter::Params anti_flicker_from_yaml(const config::Node& n, SensorSize sensor) {
   AntiFlickerFilter::Params p;
   p.sensor = sensor;

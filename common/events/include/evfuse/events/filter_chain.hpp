@@ -14,6 +14,7 @@
 #include "evfuse/events/refractory_filter.hpp"
 #include "evfuse/events/roi_filter.hpp"
 #include "evfuse/events/spatiotemporal_filter.hpp"
+#include "evfuse/events/time_guard.hpp"
 
 namespace evfuse::events {
 
@@ -33,6 +34,9 @@ struct FilterChainParams {
 /// @brief Reads an `accumulation:` map: kind, window_s, frame_rate_hz (0 = requested times only),
 /// skip_empty, tau_s, signed_polarity.
 Accumulator::Params accumulator_from_yaml(const config::Node& n, SensorSize sensor);
+
+/// @brief Reads a `time_guard:` map: clamp_back_s, max_jump_s, confirm_s.
+TimeGuard::Params time_guard_from_yaml(const config::Node& n);
 
 /// @brief Reads an `anti_flicker:` map (without `enabled`).
 AntiFlickerFilter::Params anti_flicker_from_yaml(const config::Node& n, SensorSize sensor);

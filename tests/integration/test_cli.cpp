@@ -1,0 +1,123 @@
+// The `evfuse` command line: `inspect --json` reproduces the golden figures of the real
+// recordings (../shared/data/events/README.md); bad input gives a clear error and exit code.
+#include "helpers.hpp"
+
+namespace evfuse::it {
+namespace {
+
+using std::chrono::milliseconds;
+const std::string kData = EVFUSE_SHARED_DATA_DIR "/events";
+
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+Outcome run(const std::vector<std::string>& args) {
+  std::vector<std::string> argv{kEvfuse};
+  argv.insert(argv.end(), args.begin(), args.end());
+  auto p = start(argv);
+  const auto code = p.wait(milliseconds(30000));
+  return {code.value_or(-1), p.out(), p.err()};
+}
+
+struct Golden {
+  std::string file, format;
+  int width, height;
+  std::uint64_t events, off, on;
+  std::int64_t t_min, t_max, sum_t;
+  std::uint64_t sum_x, sum_y, triggers;
+};
+
+const Golden kGolden[] = {
+    {"gen41_evk3_1280x720.evt3.raw", "evt3", 1280, 720, 219596, 104064, 115532, 11718656, 11727457,
+     2574324900467, 159113225, 85638051, 0},
+    {"evt3_with_triggers_1280x720.raw", "evt3", 1280, 720, 82469, 41030, 41439, 14224870, 15476187,
+     1222326831810, 42078718, 31656267, 2},
+    {"gen3_640x480.evt2.raw", "evt2", 640, 480, 539481, 171626, 367855, 1317888, 1367888,
+     724340275912, 171811022, 110162026, 0},
+    {"ncars_car_sample.dat", "dat", 0, 0, 2009, 659, 1350, 0, 99952, 98196680, 93457, 40463, 0},
+};
+
+TEST(Cli, InspectReproducesEveryGoldenFigure) {
+  for (const Golden& g : kGolden) {
+    const auto path = kData + "/" + g.file;
+    if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing test data: " << path;
+    const Outcome o = run({"inspect", path, "--json"});
+    ASSERT_EQ(o.code, 0) << o.err;
+    const auto j = nlohmann::json::parse(o.out);
+    EXPECT_EQ(j.size(), 13u) << o.out;
+    EXPECT_EQ(j["format"], g.format) << g.file;
+    EXPECT_EQ(j["width"], g.width) << g.file;
+    EXPECT_EQ(j["height"], g.height) << g.file;
+    EXPECT_EQ(j["events"], g.events) << g.file;
+    EXPECT_EQ(j["off"], g.off) << g.file;
+    EXPECT_EQ(j["on"], g.on) << g.file;
+    EXPECT_EQ(j["t_min_us"], g.t_min) << g.file;
+    EXPECT_EQ(j["t_max_us"], g.t_max) << g.file;
+    EXPECT_EQ(j["sum_t_us"], g.sum_t) << g.file;
+    EXPECT_EQ(j["sum_x"], g.sum_x) << g.file;
+    EXPECT_EQ(j["sum_y"], g.sum_y) << g.file;
+    EXPECT_EQ(j["triggers"], g.triggers) << g.file;
+    EXPECT_EQ(j["errors"], 0) << g.file;
+  }
+}
+
+TEST(Cli, InspectTextWithFormatOverride) {
+  TempDir dir;
+  const auto f = dir.write("events.log", "# t x y p\n10 1 2 1\n20,3,4,0\n30 5 6 1\n");
+  const Outcome o = run({"inspect", f.string(), "--format", "csv", "--json"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_EQ(j["events"], 3);
+  EXPECT_EQ(j["on"], 2);
+  EXPECT_EQ(j["sum_t_us"], 60);
+  EXPECT_EQ(j["sum_x"], 9);
+}
+
+TEST(Cli, InspectErrorsAreClear) {
+  const Outcome missing = run({"inspect", "/nonexistent/rec.raw", "--json"});
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing.err.find("/nonexistent/rec.raw"), std::string::npos) << missing.err;
+  EXPECT_TRUE(missing.out.empty());
+  const Outcome bad = run({"inspect", "x.raw", "--format", "evt9"});
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("--format 'evt9'"), std::string::npos) << bad.err;
+}
+
+TEST(Cli, InspectCountsCorruptionWithoutFailing) {
+  const auto path = kData + "/gen3_640x480.evt2.raw";
+  if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing test data: " << path;
+  TempDir dir;
+  std::string bytes = read_text(path);
+  const std::size_t body = bytes.size() / 2;
+  for (std::size_t i = 0; i < 64; ++i) bytes[body + 4 * i + 3] = static_cast<char>(0xF0);
+  bytes.resize(bytes.size() - 3);  // truncated mid-word
+  const auto f = dir.write("damaged.evt2.raw", bytes);
+  const Outcome o = run({"inspect", f.string(), "--json"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_GT(j["errors"].get<int>(), 0);
+  EXPECT_GT(j["events"].get<int>(), 539481 - 200);
+  EXPECT_LT(j["events"].get<int>(), 539481);
+}
+
+TEST(Cli, HelpEverywhere) {
+  for (const auto& args : std::vector<std::vector<std::string>>{{"--help"},
+                                                                {"inspect", "--help"},
+                                                                {"bench", "--help"},
+                                                                {"bench", "dds", "--help"},
+                                                                {"bench", "events", "--help"}}) {
+    const Outcome o = run(args);
+    EXPECT_EQ(o.code, 0) << args.back();
+    EXPECT_NE(o.out.find("Usage"), std::string::npos) << o.out;
+  }
+  for (const std::string svc : {"health_monitor", "event_driver", "event_frames"}) {
+    auto p = start({service_binary(svc), "--help"});
+    EXPECT_EQ(p.wait(milliseconds(10000)), 0) << svc;
+    EXPECT_NE(p.out().find("--config"), std::string::npos) << svc;
+  }
+}
+
+}  // namespace
+}  // namespace evfuse::it
