@@ -1,6 +1,6 @@
 add_executable(evfuse evfuse/main.cpp evfuse/cmd_bench.cpp evfuse/cmd_inspect.cpp
-               evfuse/cmd_bench_events.cpp)
-target_link_libraries(evfuse PRIVATE evfuse_dds_bench evfuse_io evfuse_events CLI11::CLI11 nlohmann_json::nlohmann_json)
+               evfuse/cmd_bench_events.cpp evfuse/cmd_intrinsics.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_dds_bench evfuse_io evfuse_events evfuse_vision CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(evfuse PRIVATE
   EVFUSE_VERSION="${PROJECT_VERSION}"
   EVFUSE_SHARED_DATA="${EVFUSE_SHARED_DATA_DIR}"

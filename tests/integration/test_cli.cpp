@@ -1,5 +1,7 @@
 // The `evfuse` command line: `inspect --json` reproduces the golden figures of the real
 // recordings (../shared/data/events/README.md); bad input gives a clear error and exit code.
+#include <iostream>
+
 #include "helpers.hpp"
 
 namespace evfuse::it {
@@ -102,12 +104,46 @@ TEST(Cli, InspectCountsCorruptionWithoutFailing) {
   EXPECT_LT(j["events"].get<int>(), 539481);
 }
 
+TEST(Cli, IntrinsicsOnOpencvDocChessboards) {
+  const std::string data = "/usr/share/doc/opencv-doc/examples/data";
+  if (!std::filesystem::exists(data + "/left01.jpg")) {
+    GTEST_SKIP() << "missing " << data << "/left01.jpg (package opencv-doc)";
+  }
+  TempDir dir;
+  const auto out = (dir.path / "rgb.yaml").string();
+  const Outcome o = run({"intrinsics", "--images", data + "/left*.jpg", "--board", "9x6",
+                         "--square", "25", "--out", out, "--json"});
+  ASSERT_EQ(o.code, 0) << o.err;
+  const auto j = nlohmann::json::parse(o.out);
+  EXPECT_LT(j["rms_px"].get<double>(), 0.5);
+  EXPECT_EQ(j["used"], 13);  // left01..left14 without left10
+  EXPECT_EQ(j["image_width"], 640);
+  EXPECT_EQ(j["image_height"], 480);
+  const std::string yaml = read_text(out);
+  EXPECT_NE(yaml.find("format: evfuse.intrinsics.v1"), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("rms_px"), std::string::npos);
+  std::cout << "intrinsics RMS " << j["rms_px"] << " px from " << j["used"] << " images"
+            << std::endl;
+}
+
+TEST(Cli, IntrinsicsErrorsAreClear) {
+  const Outcome none = run({"intrinsics", "--images", "/nonexistent/*.jpg", "--board", "9x6",
+                            "--square", "25", "--out", "/tmp/x.yaml"});
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("no files match"), std::string::npos) << none.err;
+  const Outcome board = run({"intrinsics", "--images", "/tmp/*.jpg", "--board", "nine", "--square",
+                             "25", "--out", "/tmp/x.yaml"});
+  EXPECT_EQ(board.code, 2);
+  EXPECT_NE(board.err.find("--board 'nine'"), std::string::npos) << board.err;
+}
+
 TEST(Cli, HelpEverywhere) {
   for (const auto& args : std::vector<std::vector<std::string>>{{"--help"},
                                                                 {"inspect", "--help"},
                                                                 {"bench", "--help"},
                                                                 {"bench", "dds", "--help"},
-                                                                {"bench", "events", "--help"}}) {
+                                                                {"bench", "events", "--help"},
+                                                                {"intrinsics", "--help"}}) {
     const Outcome o = run(args);
     EXPECT_EQ(o.code, 0) << args.back();
     EXPECT_NE(o.out.find("Usage"), std::string::npos) << o.out;

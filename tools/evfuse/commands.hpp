@@ -15,6 +15,7 @@ std::filesystem::path default_profiles();
 
 void add_bench(CLI::App& app, int& exit_code);
 void add_inspect(CLI::App& app, int& exit_code);
+void add_intrinsics(CLI::App& app, int& exit_code);
 void add_bench_events(CLI::App& bench, int& exit_code);
 
 }  // namespace evfuse::cli

@@ -56,9 +56,10 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
       reject(path, "cannot be read as an image");
       continue;
     }
-    if (r.image_size.area() == 0) r.image_size = gray.size();
-    if (gray.size() != r.image_size) {
-      reject(path, "size differs from the first image");
+    // The calibration size is that of the first image with a board, so a stray image (another
+    // size, no board) matched by a glob does not reject all the others.
+    if (r.image_size.area() != 0 && gray.size() != r.image_size) {
+      reject(path, "size differs from the first image with a board");
       continue;
     }
     std::vector<cv::Point2f> corners;
@@ -66,6 +67,7 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
       reject(path, "no complete chessboard found");
       continue;
     }
+    if (r.image_size.area() == 0) r.image_size = gray.size();
     cv::cornerSubPix(gray, corners, cv::Size(11, 11), cv::Size(-1, -1),
                      cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 30, 0.001));
     r.used_images.push_back(path);

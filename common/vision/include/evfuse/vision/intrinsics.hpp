@@ -49,8 +49,8 @@ struct IntrinsicsResult {
 
 /// @brief Calibrates from chessboard images: findChessboardCorners (adaptive threshold +
 /// normalise), cornerSubPix (11x11, 30 iterations / 0.001 px), calibrateCamera (5-parameter
-/// distortion k1 k2 p1 p2 k3). Images that cannot be read, differ in size from the first
-/// readable one, or show no complete board are rejected and listed. Fails when fewer than 3
+/// distortion k1 k2 p1 p2 k3). Images that cannot be read, show no complete board, or differ
+/// in size from the first image with a board are rejected and listed. Fails when fewer than 3
 /// images remain or the arguments are invalid.
 Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& image_paths,
                                               cv::Size board_inner_corners, double square_mm);
