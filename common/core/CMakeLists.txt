@@ -1,2 +1,2 @@
-evfuse_add_common_library(evfuse_core src/time.cpp src/checksum.cpp src/subprocess.cpp)
+evfuse_add_common_library(evfuse_core src/time.cpp src/checksum.cpp src/subprocess.cpp src/stats.cpp)
 target_link_libraries(evfuse_core PUBLIC Threads::Threads)

@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "evfuse/core/checksum.hpp"
+#include "evfuse/core/stats.hpp"
 #include "evfuse/core/subprocess.hpp"
 #include "evfuse/core/time.hpp"
 #include "evfuse/dds/publisher.hpp"
@@ -196,21 +197,14 @@ int subscribe(const WorkerOptions& o, std::shared_ptr<Participant> participant,
               {"overwritten", st.overwritten},
               {"lost", st.lost},
               {"rate_hz", span > 0 ? static_cast<double>(seqs.size() - 1) / span : 0.0},
-              {"latency_median_ms", percentile(latency_ms, 0.5)},
-              {"latency_p99_ms", percentile(latency_ms, 0.99)},
-              {"latency_max_ms", percentile(latency_ms, 1.0)}};
+              {"latency_median_ms", quantile(latency_ms, 0.5)},
+              {"latency_p99_ms", quantile(latency_ms, 0.99)},
+              {"latency_max_ms", quantile(latency_ms, 1.0)}};
   std::cout << out.dump() << std::endl;
   return 0;
 }
 
 }  // namespace
-
-double percentile(std::vector<double>& v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const auto k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
-  return v[std::min(k, v.size() - 1)];
-}
 
 int run_worker(const WorkerOptions& o) {
   clean_stale_shared_memory();

@@ -1,5 +1,7 @@
 #include "evfuse/service/health.hpp"
 
+#include "evfuse/core/stats.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -8,12 +10,6 @@ namespace evfuse::service {
 namespace {
 constexpr std::size_t kMaxLatencySamples = 4096;
 
-double quantile(std::vector<double>& v, double q) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
-  return v[k];
-}
 }  // namespace
 
 void HealthCounters::record_latency(Nanoseconds latency) {

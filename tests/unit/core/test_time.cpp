@@ -76,3 +76,19 @@ TEST(ReplayClock, RealTimeAndSpeedFactor) {
 }
 
 }  // namespace evfuse
+
+#include "evfuse/core/stats.hpp"
+
+namespace evfuse {
+
+TEST(Stats, NearestRankQuantile) {
+  std::vector<double> v;
+  EXPECT_EQ(quantile(v, 0.5), 0.0);
+  for (int i = 100; i >= 1; --i) v.push_back(i);
+  EXPECT_EQ(quantile(v, 0.5), 51.0);
+  EXPECT_EQ(quantile(v, 0.99), 99.0);
+  EXPECT_EQ(quantile(v, 1.0), 100.0);
+  EXPECT_EQ(quantile(v, 0.0), 1.0);
+}
+
+}  // namespace evfuse

@@ -46,7 +46,4 @@ struct BenchOptions {
 Result<nlohmann::json> run(const BenchOptions& options,
                            const std::function<void(const std::string&)>& progress);
 
-/// @brief Median and given percentile of `v` (sorted in place), in the unit of v.
-double percentile(std::vector<double>& v, double q);
-
 }  // namespace evfuse::dds::bench
