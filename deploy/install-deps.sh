@@ -9,6 +9,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev
   libopencv-dev libeigen3-dev libzstd-dev opencv-doc
+  libaravis-dev aravis-tools-cli libusb-1.0-0-dev
 )
 
 missing=()

@@ -4,8 +4,11 @@
 # (../shared/data/events, or EVFUSE_DEMO_RECORDING):
 #   evfuse-event_driver  replays the recording in a loop at real time -> evfuse/events/packets
 #   evfuse-event_frames  spatiotemporal filter (E = 30), 5 ms frames at 50 Hz -> evfuse/events/frame
+#   evfuse-rgb_capture   replays a real fixed-camera video (opencv-doc's vtest.avi, or
+#                        EVFUSE_DEMO_VIDEO) in a loop at its rate -> evfuse/rgb/image
+#   evfuse-motion        camera-shake rejection + two-frame motion masks -> evfuse/rgb/motion
 #   evfuse-health_monitor  evfuse/health of every process -> status table + health.jsonl
-# then the two benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; evfuse bench events).
+# then the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events; motion).
 # Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,11 +17,15 @@ BUILD_DIR=${1:-build-demo}
 OUT=${EVFUSE_DEMO_OUT:-$ROOT/demo-out}
 SECONDS_TO_RUN=${EVFUSE_DEMO_SECONDS:-10}
 RECORDING=${EVFUSE_DEMO_RECORDING:-$ROOT/../shared/data/events/gen3_640x480.evt2.raw}
+VIDEO=${EVFUSE_DEMO_VIDEO:-/usr/share/doc/opencv-doc/examples/data/vtest.avi}
+VIDEO_W=${EVFUSE_DEMO_VIDEO_WIDTH:-768}   # the motion service checks the frame size
+VIDEO_H=${EVFUSE_DEMO_VIDEO_HEIGHT:-576}
 
 ./deploy/install-deps.sh
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVFUSE_BUILD_TESTS=OFF > /dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)"
 [ -f "$RECORDING" ] || { echo "run-demo: recording not found: $RECORDING" >&2; exit 1; }
+[ -f "$VIDEO" ] || { echo "run-demo: video not found: $VIDEO (apt-get install opencv-doc)" >&2; exit 1; }
 mkdir -p "$OUT"
 
 # Demo configs: the defaults of deploy/config with absolute paths and demo outputs.
@@ -31,6 +38,10 @@ config health_monitor -e "s|json_lines_path: \"\"|json_lines_path: \"$OUT/health
 config event_frames -e "s|report_path: \"\"|report_path: \"$OUT/event_frames_report.json\"|"
 config event_driver -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $RECORDING|" \
   -e "s|loop: false |loop: true  |"
+config rgb_capture -e "s|^source: aravis|source: files|" -e "s|  path: \"\"|  path: $VIDEO|" \
+  -e "s|loop: false|loop: true|" -e "s|report_path: \"\"|report_path: \"$OUT/rgb_capture_report.json\"|"
+config motion -e "s|width: 1920 |width: $VIDEO_W |" -e "s|height: 1200|height: $VIDEO_H|" \
+  -e "s|report_path: \"\"|report_path: \"$OUT/motion_report.json\"|"
 
 pids=()
 cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait || true; }
@@ -41,7 +52,12 @@ rm -f "$OUT/health.jsonl"
 pids+=($!)
 "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames.yaml" 2> "$OUT/event_frames.log" &
 pids+=($!)
+"$BIN/motion/evfuse-motion" -c "$OUT/motion.yaml" 2> "$OUT/motion.log" &
+pids+=($!)
+"$BIN/rgb_capture/evfuse-rgb_capture" -c "$OUT/rgb_capture.yaml" 2> "$OUT/rgb_capture.log" &
+pids+=($!)
 echo "== event pipeline: replaying $(basename "$RECORDING") in a loop for ${SECONDS_TO_RUN} s"
+echo "== RGB pipeline: replaying $(basename "$VIDEO") (${VIDEO_W}x${VIDEO_H}) in a loop"
 "$BIN/event_driver/evfuse-event_driver" -c "$OUT/event_driver.yaml" --run-for "$SECONDS_TO_RUN" \
   2> "$OUT/event_driver.log"
 sleep 1
@@ -49,13 +65,17 @@ kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
 tail -n 1 "$OUT/event_driver.log"
 tail -n 2 "$OUT/event_frames.log" | head -n 1
 echo "event_frames report: $(tr -d ' \n' < "$OUT/event_frames_report.json")"
+echo "rgb_capture report: $(tr -d ' \n' < "$OUT/rgb_capture_report.json")"
+echo "motion report: $(tr -d ' \n' < "$OUT/motion_report.json")"
 echo "== health table (health_monitor)"
-grep -E "event_driver|event_frames" "$OUT/health_monitor.log" | tail -n 2
+grep -E "event_driver|event_frames|rgb_capture|motion" "$OUT/health_monitor.log" | tail -n 4
 
 echo "== evfuse bench dds (separate publisher and subscriber processes)"
 "$BUILD_DIR/tools/evfuse" bench dds --json --frames 250 --packets 2000 > "$OUT/bench_dds.json"
 echo "== evfuse bench events (one core)"
 "$BUILD_DIR/tools/evfuse" bench events --json > "$OUT/bench_events.json"
+echo "== evfuse bench motion (one core, 1920x1200)"
+"$BUILD_DIR/tools/evfuse" bench motion --json > "$OUT/bench_motion.json"
 python3 - "$OUT" <<'PY'
 import json, sys
 out = sys.argv[1]

@@ -52,7 +52,9 @@ add_test(NAME lint.include_layering
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_includes.sh ${EVFUSE_SOURCE_ROOT})
 add_test(NAME lint.clang_format
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_format.sh ${EVFUSE_SOURCE_ROOT})
-set_tests_properties(lint.include_layering lint.clang_format PROPERTIES LABELS lint)
+add_test(NAME lint.deploy_files
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_deploy.sh ${EVFUSE_SOURCE_ROOT})
+set_tests_properties(lint.include_layering lint.clang_format lint.deploy_files PROPERTIES LABELS lint)
 add_test(NAME lint.cmake_layering_rejects_violation
          COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/lint/layering_violation
                  -B ${CMAKE_CURRENT_BINARY_DIR}/layering_violation -DEVFUSE_ROOT=${EVFUSE_SOURCE_ROOT})

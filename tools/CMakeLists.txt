@@ -8,3 +8,11 @@ target_compile_definitions(evfuse PRIVATE
   EVFUSE_INSTALLED_PROFILES="${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse/dds/evfuse_profiles.xml")
 evfuse_warnings(evfuse)
 install(TARGETS evfuse RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# evfuse bench motion: reads the motion: section of deploy/config/motion.yaml by default.
+target_sources(evfuse PRIVATE evfuse/cmd_bench_motion.cpp)
+target_compile_definitions(evfuse PRIVATE
+  EVFUSE_SOURCE_CONFIG_DIR="${EVFUSE_SOURCE_ROOT}/deploy/config"
+  EVFUSE_INSTALLED_CONFIG_DIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse/config")
+target_link_libraries(evfuse PRIVATE opencv_imgproc opencv_videoio)
+

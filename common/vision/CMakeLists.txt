@@ -5,11 +5,14 @@ evfuse_add_common_library(evfuse_vision
   src/knn_refinement.cpp
   src/camera_motion.cpp
   src/motion_pipeline.cpp
+  src/motion_config.cpp
   src/intrinsics.cpp
-  src/undistorter.cpp)
+  src/undistorter.cpp
+  src/bayer.cpp
+  src/frame_source.cpp)
 target_link_libraries(evfuse_vision
   PUBLIC evfuse_core evfuse_config opencv_core
-  PRIVATE opencv_imgproc opencv_video opencv_calib3d opencv_imgcodecs yaml-cpp)
+  PRIVATE opencv_imgproc opencv_video opencv_calib3d opencv_imgcodecs opencv_videoio yaml-cpp)
 target_include_directories(evfuse_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 if(EVFUSE_BUILD_TESTS)

@@ -37,7 +37,7 @@ void to_msg(const cv::Mat& frame, Microseconds sensor_t, Timestamp stamp, std::u
   out.step(static_cast<std::uint32_t>(mono.cols));
   out.encoding(EVFUSE_ENCODING_MONO8);
   out.data_size(static_cast<std::uint32_t>(mono.total()));
-  out.reserved(0);
+  out.source_frame_id(0);
   std::uint8_t* dst = out.data().data();
   for (int r = 0; r < mono.rows; ++r) {
     std::memcpy(dst + static_cast<std::size_t>(r) * mono.cols, mono.ptr(r),

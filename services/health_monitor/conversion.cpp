@@ -14,6 +14,7 @@ ServiceStatus from_msg(const msg::ServiceHealth& m) {
   s.drops = m.drops();
   s.errors = m.errors();
   s.overwritten = m.overwritten();
+  s.detail = m.detail().to_string();
   return s;
 }
 
@@ -27,7 +28,8 @@ nlohmann::json to_json(const ServiceStatus& s) {
           {"processed", s.processed},
           {"drops", s.drops},
           {"errors", s.errors},
-          {"overwritten", s.overwritten}};
+          {"overwritten", s.overwritten},
+          {"detail", s.detail}};
 }
 
 }  // namespace evfuse::health_monitor

@@ -21,6 +21,7 @@ struct ServiceStatus {
   double latency_p50_ms = 0;
   double latency_p99_ms = 0;
   std::uint64_t processed = 0, drops = 0, errors = 0, overwritten = 0;
+  std::string detail;  ///< service-specific counters
 };
 
 /// @brief Converts a received sample.

@@ -14,3 +14,12 @@ evfuse_add_integration_test(test_event_pipeline evfuse-event_driver evfuse-event
 target_link_libraries(test_event_pipeline PRIVATE evfuse_dds evfuse_events evfuse_io)
 evfuse_add_integration_test(test_discovery_server evfuse-health_monitor)
 evfuse_add_integration_test(test_cli evfuse-health_monitor evfuse-event_driver evfuse-event_frames)
+
+if(TARGET evfuse-rgb_capture)
+  evfuse_add_integration_test(test_rgb_capture evfuse-rgb_capture)
+  target_link_libraries(test_rgb_capture PRIVATE evfuse_dds evfuse_vision PkgConfig::ARAVIS opencv_imgproc
+                        opencv_imgcodecs opencv_videoio)
+endif()
+evfuse_add_integration_test(test_motion_service evfuse-motion)
+target_link_libraries(test_motion_service PRIVATE evfuse_dds evfuse_vision opencv_imgproc
+                      opencv_imgcodecs opencv_videoio)

@@ -23,6 +23,11 @@ void HealthCounters::record_latency(Nanoseconds latency) {
   }
 }
 
+void HealthCounters::set_detail(std::string detail) {
+  std::lock_guard lock(mutex_);
+  detail_ = std::move(detail);
+}
+
 HealthSnapshot HealthCounters::snapshot(Nanoseconds period) {
   HealthSnapshot s;
   s.period_s = std::chrono::duration<double>(period).count();
@@ -37,9 +42,10 @@ HealthSnapshot HealthCounters::snapshot(Nanoseconds period) {
     s.latency_p99_ms = quantile(latencies_ms_, 0.99);
     latencies_ms_.clear();
     latency_seen_ = 0;
+    s.detail = detail_;
   }
-  s.degraded =
-      s.drops > last_.drops || s.errors > last_.errors || s.overwritten > last_.overwritten;
+  s.degraded = s.drops > last_.drops || s.errors > last_.errors ||
+               s.overwritten > last_.overwritten || impaired_.load();
   last_ = s;
   return s;
 }

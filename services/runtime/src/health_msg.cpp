@@ -17,6 +17,7 @@ msg::ServiceHealth to_msg(const HealthSnapshot& s, const std::string& service,
   m.drops(s.drops);
   m.errors(s.errors);
   m.overwritten(s.overwritten);
+  m.detail(s.detail.substr(0, 255));
   return m;
 }
 

@@ -105,8 +105,12 @@ bool Runtime::wait_for_stop(Nanoseconds d) {
   return stop_requested();
 }
 
-void Runtime::publish_health(const char* state) {
+void Runtime::publish_health(const char* fixed_state) {
   const HealthSnapshot s = health_.snapshot(service_.health_period);
+  const char* state = fixed_state != nullptr ? fixed_state
+                      : !ready_              ? "starting"
+                      : s.degraded           ? "degraded"
+                                             : "running";
   health_writer_->pub.write(to_msg(s, service_.name, state, health_writer_->seq++));
   if (s.degraded) {
     log().warn("degraded: drops {}, errors {}, overwritten {}", s.drops, s.errors, s.overwritten);
@@ -124,7 +128,7 @@ void Runtime::housekeeping() {
     }
     if (std::chrono::steady_clock::now() >= next_health) {
       next_health += service_.health_period;
-      publish_health(ready_ ? "running" : "starting");
+      publish_health(nullptr);
     }
   }
 }

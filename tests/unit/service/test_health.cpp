@@ -34,3 +34,18 @@ TEST(HealthCounters, OverwrittenMarksDegraded) {
 
 }  // namespace
 }  // namespace evfuse::service
+
+namespace evfuse::service {
+
+TEST(HealthCounters, DetailAndImpairedReachTheSnapshot) {
+  HealthCounters c;
+  c.set_detail("camera=lost reconnects=0");
+  c.set_impaired(true);
+  const HealthSnapshot s = c.snapshot(std::chrono::seconds(1));
+  EXPECT_EQ(s.detail, "camera=lost reconnects=0");
+  EXPECT_TRUE(s.degraded);
+  c.set_impaired(false);
+  EXPECT_FALSE(c.snapshot(std::chrono::seconds(1)).degraded);
+}
+
+}  // namespace evfuse::service

@@ -57,7 +57,8 @@ class Runtime {
  private:
   Runtime(StopSignal& stop, config::ServiceSection service, const ServiceArgs& args);
   void housekeeping();
-  void publish_health(const char* state);
+  /// @brief Publishes one sample; state starting/running/degraded unless `fixed_state` is set.
+  void publish_health(const char* fixed_state);
 
   StopSignal& stop_;
   config::ServiceSection service_;
