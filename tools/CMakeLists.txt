@@ -16,3 +16,7 @@ target_compile_definitions(evfuse PRIVATE
   EVFUSE_INSTALLED_CONFIG_DIR="${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse/config")
 target_link_libraries(evfuse PRIVATE opencv_imgproc opencv_videoio)
 
+# evfuse simulate (common/sim).
+target_sources(evfuse PRIVATE evfuse/cmd_simulate.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_sim)
+

@@ -1,5 +1,6 @@
 # @brief evfuse_io: event file decoders (Prophesee RAW EVT 2.0/2.1/3.0, DAT, text), header
-# parsing, EventFileReader/inspect() and the EVT 3.0 encoder. Pure C++: evfuse_core + std only.
+# parsing, EventFileReader/inspect(), the EVT 3.0 encoder and OpenLABEL 2D labels (reader and
+# writer). Pure C++: evfuse_core, std and nlohmann_json (private).
 evfuse_add_common_library(evfuse_io
   src/format.cpp
   src/header.cpp
@@ -10,8 +11,9 @@ evfuse_add_common_library(evfuse_io
   src/text_decoder.cpp
   src/evt3_encoder.cpp
   src/reader.cpp
-  src/event_source.cpp)
-target_link_libraries(evfuse_io PUBLIC evfuse_core)
+  src/event_source.cpp
+  src/openlabel.cpp)
+target_link_libraries(evfuse_io PUBLIC evfuse_core PRIVATE nlohmann_json::nlohmann_json)
 
 # Decode-throughput benchmark (not a test): build target bench_io_decode.
 if(EVFUSE_BUILD_TESTS)

@@ -23,3 +23,4 @@ endif()
 evfuse_add_integration_test(test_motion_service evfuse-motion)
 target_link_libraries(test_motion_service PRIVATE evfuse_dds evfuse_vision opencv_imgproc
                       opencv_imgcodecs opencv_videoio)
+evfuse_add_integration_test(test_simulate)

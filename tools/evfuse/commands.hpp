@@ -16,6 +16,8 @@ std::filesystem::path default_profiles();
 void add_bench(CLI::App& app, int& exit_code);
 void add_inspect(CLI::App& app, int& exit_code);
 void add_intrinsics(CLI::App& app, int& exit_code);
+/// @brief `evfuse simulate`: synthetic recording with ground truth (see cmd_simulate.cpp).
+void add_simulate(CLI::App& app, int& exit_code);
 void add_bench_events(CLI::App& bench, int& exit_code);
 /// @brief `evfuse bench motion`: ms per RGB frame of the motion stages (see cmd_bench_motion.cpp).
 void add_bench_motion(CLI::App& bench, int& exit_code);

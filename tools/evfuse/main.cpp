@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   evfuse::cli::add_inspect(app, exit_code);
   evfuse::cli::add_intrinsics(app, exit_code);
+  evfuse::cli::add_simulate(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);
