@@ -8,7 +8,7 @@ PACKAGES=(
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev
-  libopencv-dev libeigen3-dev libzstd-dev opencv-doc
+  libopencv-dev libeigen3-dev libzstd-dev opencv-doc libnanoflann-dev
   libaravis-dev aravis-tools-cli libusb-1.0-0-dev
 )
 

@@ -20,3 +20,7 @@ target_link_libraries(evfuse PRIVATE opencv_imgproc opencv_videoio)
 target_sources(evfuse PRIVATE evfuse/cmd_simulate.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_sim)
 
+# evfuse calibrate and evfuse bench calibrate (common/calib).
+target_sources(evfuse PRIVATE evfuse/cmd_calibrate.cpp evfuse/cmd_bench_calibrate.cpp
+               evfuse/calibrate_run.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_calib opencv_imgcodecs)

@@ -15,6 +15,9 @@ source:
   height: 0                     # px; 0 = from the file header
   speed: 1.0                    # 1 = real time, 2 = twice as fast, 0 = as fast as possible
   loop: false                   # restart at the end (sensor time keeps increasing)
+  start_at_unix_s: 0            # s since the Unix epoch (common clock) at which sensor time 0 is replayed;
+                                # 0 = the first event at once. Give every replaying service the same
+                                # value to keep their streams aligned (needs speed > 0)
   chunk_bytes: 65536            # bytes decoded per step
   sensor_id: 0                  # written into every header
 output:

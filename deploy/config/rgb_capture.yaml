@@ -31,6 +31,9 @@ files:                          # used when source: files
   speed: 1.0                    # 1 = recorded rate, 2 = twice as fast, 0 = as fast as possible
   loop: false                   # start again at the end (otherwise the service exits 0)
   wait_for_subscribers_s: 0     # s, wait this long for a first subscriber before replaying
+  start_at_unix_s: 0            # s since the Unix epoch (common clock) at which recording time 0 is
+                                # replayed; 0 = the first frame at once. Give every replaying service
+                                # the same value to keep their streams aligned (needs speed > 0)
 reconnect:
   on_missing_at_start: wait     # wait (retry until the camera appears) | error (exit 3)
   initial_delay_s: 0.5          # s, first retry delay after a failure or loss

@@ -104,7 +104,11 @@ class Driver {
       batch = filtered_;
     }
     if (!clock_.started() && !batch.empty()) {
-      clock_.start(batch.front().t, CommonClock::now(), std::chrono::steady_clock::now());
+      if (p_.source.start_at.time_since_epoch().count() > 0) {
+        clock_.start_at(p_.source.start_at, CommonClock::now(), std::chrono::steady_clock::now());
+      } else {
+        clock_.start(batch.front().t, CommonClock::now(), std::chrono::steady_clock::now());
+      }
     }
     packetizer_.push(batch, [this](const events::Slice& s) { send(s); });
     send_triggers();

@@ -19,6 +19,7 @@ SourceParams source_from_yaml(const config::Node& n) {
   s.geometry = {n.get<std::uint16_t>("width"), n.get<std::uint16_t>("height")};
   s.speed = n.get<double>("speed");
   s.loop = n.get<bool>("loop");
+  s.start_at = Timestamp{seconds_to_ns(n.get<double>("start_at_unix_s"))};
   s.chunk_bytes = n.get<std::size_t>("chunk_bytes");
   s.sensor_id = n.get<std::uint32_t>("sensor_id");
   return s;
@@ -68,6 +69,9 @@ config::Issues Params::validate() const {
     issues.push_back({"source.path", "file not found: " + source.path.string()});
   }
   config::require_range(issues, "source.speed", source.speed, 0, 1000);
+  if (source.start_at.time_since_epoch().count() > 0 && !(source.speed > 0)) {
+    issues.push_back({"source.start_at_unix_s", "a shared start needs speed > 0"});
+  }
   config::require_range(issues, "source.chunk_bytes", static_cast<double>(source.chunk_bytes), 64,
                         16 << 20);
   config::require_range(issues, "output.packet_duration_s",

@@ -21,6 +21,8 @@ struct SourceParams {
   SensorSize geometry{};             ///< {0,0} = from the file header
   double speed = 1;                  ///< 1 = real time, 2 = twice as fast, 0 = as fast as possible
   bool loop = false;
+  Timestamp start_at{};         ///< Recording time 0 is replayed at this common-clock time
+                                ///< (epoch = off: the first event at once)
   std::size_t chunk_bytes = 0;  ///< bytes decoded per step
   std::uint32_t sensor_id = 0;
 };

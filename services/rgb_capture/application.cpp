@@ -308,7 +308,13 @@ class FileCapture {
 
   // Sleeps until the frame is due; false on a stop request.
   bool pace(Microseconds t) {
-    if (!clock_.started()) clock_.start(t, CommonClock::now(), SteadyClock::now());
+    if (!clock_.started()) {
+      if (p_.files.start_at.time_since_epoch().count() > 0 && loops_ == 0) {
+        clock_.start_at(p_.files.start_at, CommonClock::now(), SteadyClock::now());
+      } else {
+        clock_.start(t, CommonClock::now(), SteadyClock::now());
+      }
+    }
     const auto due = clock_.due(t);
     while (due && SteadyClock::now() < *due) {
       rt_.heartbeat();

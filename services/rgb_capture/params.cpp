@@ -54,6 +54,7 @@ FileParams files_from_yaml(const config::Node& n) {
   f.speed = n.get<double>("speed");
   f.loop = n.get<bool>("loop");
   f.wait_for_subscribers = n.get_seconds("wait_for_subscribers_s");
+  f.start_at = Timestamp{seconds_to_ns(n.get<double>("start_at_unix_s"))};
   return f;
 }
 
@@ -109,6 +110,9 @@ void validate_files(const FileParams& f, config::Issues& issues) {
   }
   config::require_range(issues, "files.fps", f.fps, 0, 1000);
   config::require_range(issues, "files.speed", f.speed, 0, 1000);
+  if (f.start_at.time_since_epoch().count() > 0 && !(f.speed > 0)) {
+    issues.push_back({"files.start_at_unix_s", "a shared start needs speed > 0"});
+  }
   config::require_range(issues, "files.wait_for_subscribers_s", seconds(f.wait_for_subscribers), 0,
                         3600);
 }

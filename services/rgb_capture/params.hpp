@@ -46,6 +46,7 @@ struct FileParams {
   double speed = 1.0;  ///< 1 = recorded rate, 2 = twice as fast, 0 = as fast as possible.
   bool loop = false;
   Nanoseconds wait_for_subscribers{};  ///< Wait up to this long for a subscriber first.
+  Timestamp start_at{};                ///< Recording time 0 is replayed at this time (epoch = off).
 };
 
 /// @brief `reconnect:` — what to do when the camera is missing or disappears.

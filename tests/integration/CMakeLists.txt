@@ -24,3 +24,7 @@ evfuse_add_integration_test(test_motion_service evfuse-motion)
 target_link_libraries(test_motion_service PRIVATE evfuse_dds evfuse_vision opencv_imgproc
                       opencv_imgcodecs opencv_videoio)
 evfuse_add_integration_test(test_simulate)
+evfuse_add_integration_test(test_calibrate)
+evfuse_add_integration_test(test_calibration_service evfuse-calibration evfuse-rgb_capture
+                            evfuse-event_driver)
+target_link_libraries(test_calibration_service PRIVATE evfuse_dds yaml-cpp)

@@ -356,18 +356,26 @@ TEST(RgbCapture, ImageFolderReplaysAtCsvTimesPixelExact) {
     csv += name + "," + std::to_string(t_us[i]) + "\n";
   }
   data.write("times.csv", csv);
+  // A shared start: recording time 0 is replayed 2 s from now (whole milliseconds).
+  const std::uint64_t start_ms = to_wire_ns(CommonClock::now()) / 1'000'000 + 2000;
+  const std::string start_s =
+      std::to_string(start_ms / 1000) + "." + std::to_string(1000 + start_ms % 1000).substr(1);
   CaptureSetup s(
-      Edits{{"source: aravis", "source: files"},
+      Edits{{"start_at_unix_s: 0", "start_at_unix_s: " + start_s},
+            {"source: aravis", "source: files"},
             {"  path: \"\"", "  path: " + data.path.string()},
             {"timestamps_csv: \"\"", "timestamps_csv: " + (data.path / "times.csv").string()},
             {"wait_for_subscribers_s: 0", "wait_for_subscribers_s: 10"}});
   Receiver rx(s.topic);
   std::size_t next = 0;
   auto svc = start({service_binary("rgb_capture"), "--config", s.config.string()});
-  rx.collect(std::chrono::seconds(3),
+  rx.collect(std::chrono::seconds(5),
              [&](const msg::Image&) { return next < images.size() ? &images[next++] : nullptr; });
   EXPECT_EQ(svc.wait(milliseconds(5000)), 0) << svc.err();
   ASSERT_EQ(rx.frames.size(), 5u);
+  // t_us[0] = 1 s after the shared start (a YAML double holds the start to ~0.2 us).
+  EXPECT_NEAR(static_cast<double>(rx.frames[0].stamp_ns),
+              static_cast<double>(start_ms * 1'000'000 + 1'000'000'000), 1000.0);
   for (std::size_t i = 0; i < 5; ++i) {
     EXPECT_TRUE(rx.frames[i].exact) << i;
     EXPECT_EQ(rx.frames[i].seq, i);

@@ -21,5 +21,9 @@ void add_simulate(CLI::App& app, int& exit_code);
 void add_bench_events(CLI::App& bench, int& exit_code);
 /// @brief `evfuse bench motion`: ms per RGB frame of the motion stages (see cmd_bench_motion.cpp).
 void add_bench_motion(CLI::App& bench, int& exit_code);
+/// @brief `evfuse calibrate`: targetless event -> RGB calibration (see cmd_calibrate.cpp).
+void add_calibrate(CLI::App& app, int& exit_code);
+/// @brief `evfuse bench calibrate`: seconds per frame pair and per calibration.
+void add_bench_calibrate(CLI::App& bench, int& exit_code);
 
 }  // namespace evfuse::cli

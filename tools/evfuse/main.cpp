@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   evfuse::cli::add_inspect(app, exit_code);
   evfuse::cli::add_intrinsics(app, exit_code);
   evfuse::cli::add_simulate(app, exit_code);
+  evfuse::cli::add_calibrate(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);

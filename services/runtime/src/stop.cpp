@@ -11,6 +11,7 @@ sigset_t stop_signals() {
   sigemptyset(&set);
   sigaddset(&set, SIGINT);
   sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGUSR1);  // user request, counted
   sigaddset(&set, SIGUSR2);  // internal: wakes the waiter on destruction
   return set;
 }
@@ -24,6 +25,10 @@ StopSignal::StopSignal() {
       int sig = 0;
       if (sigwait(&set, &sig) != 0) continue;
       if (sig == SIGUSR2) return;
+      if (sig == SIGUSR1) {
+        request_user();
+        continue;
+      }
       request(sig);
     }
   });

@@ -1,5 +1,8 @@
 #include <signal.h>
 
+#include <thread>
+#include <vector>
+
 #include <gtest/gtest.h>
 
 #include "evfuse/service/stop.hpp"
@@ -21,6 +24,44 @@ TEST(StopSignal, ManualRequest) {
   EXPECT_TRUE(stop.requested());
   EXPECT_TRUE(stop.wait_for(std::chrono::seconds(0)));
   EXPECT_EQ(stop.signal_number(), 0);
+}
+
+bool wait_for_user_requests(const StopSignal& stop, std::uint64_t n) {
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  while (stop.user_requests() < n && std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return stop.user_requests() == n;
+}
+
+TEST(StopSignal, Sigusr1CountsUserRequestsWithoutStopping) {
+  StopSignal stop;
+  EXPECT_EQ(stop.user_requests(), 0u);
+  for (std::uint64_t i = 1; i <= 3; ++i) {
+    ASSERT_EQ(kill(getpid(), SIGUSR1), 0);
+    EXPECT_TRUE(wait_for_user_requests(stop, i)) << "after signal " << i;
+  }
+  EXPECT_FALSE(stop.wait_for(std::chrono::milliseconds(20)));
+  EXPECT_FALSE(stop.requested());
+  stop.request_user();
+  EXPECT_EQ(stop.user_requests(), 4u);
+  ASSERT_EQ(kill(getpid(), SIGTERM), 0);
+  EXPECT_TRUE(stop.wait_for(std::chrono::seconds(2)));
+  EXPECT_EQ(stop.signal_number(), SIGTERM);
+  EXPECT_EQ(stop.user_requests(), 4u);
+}
+
+TEST(StopSignal, UserRequestsFromManyThreadsAreAllCounted) {
+  StopSignal stop;
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&stop] {
+      for (int i = 0; i < 1000; ++i) stop.request_user();
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(stop.user_requests(), 4000u);
+  EXPECT_FALSE(stop.requested());
 }
 
 }  // namespace

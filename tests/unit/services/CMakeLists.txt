@@ -11,3 +11,11 @@ if(TARGET evfuse_rgb_camera)
     SOURCES test_rgb_capture_params.cpp ${EVFUSE_SOURCE_ROOT}/services/rgb_capture/params.cpp
     LIBS evfuse_rgb_camera evfuse_config)
 endif()
+
+evfuse_add_test(test_calibration_service_params
+  SOURCES test_calibration_params.cpp ${EVFUSE_SOURCE_ROOT}/services/calibration/params.cpp
+          ${EVFUSE_SOURCE_ROOT}/services/calibration/conversion.cpp
+          ${EVFUSE_SOURCE_ROOT}/services/calibration/time_map.cpp
+  LIBS evfuse_calib evfuse_msgs)
+target_include_directories(test_calibration_service_params PRIVATE
+                           ${EVFUSE_SOURCE_ROOT}/services/calibration)

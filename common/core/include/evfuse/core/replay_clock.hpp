@@ -23,6 +23,11 @@ class ReplayClock {
     steady_origin_ = steady_origin;
     started_ = true;
   }
+  /// @brief Anchors recording time 0 at common-clock time `start` (a shared start lets several
+  /// replaying processes stay aligned); samples before that wait until it is due.
+  void start_at(Timestamp start, Timestamp now, std::chrono::steady_clock::time_point steady_now) {
+    this->start(Microseconds{0}, start, steady_now + (start - now));
+  }
   bool started() const { return started_; }
   bool as_fast_as_possible() const { return speed_ <= 0; }
 

@@ -2,9 +2,11 @@
 /// @file
 /// @brief Graceful stop on SIGINT/SIGTERM. Construct first thing in main(), before any thread
 /// exists: it blocks the signals process-wide and receives them on its own thread (sigwait).
+/// SIGUSR1 does not stop: it counts a "user request" (e.g. calibrate now) that services poll.
 
 #include <atomic>
 #include <condition_variable>
+#include <cstdint>
 #include <mutex>
 #include <thread>
 
@@ -28,10 +30,15 @@ class StopSignal {
   void request(int signal_number = 0);
   /// @brief The signal that caused the stop, 0 if none.
   int signal_number() const { return signal_.load(); }
+  /// @brief Counts a user request (as SIGUSR1 does); never stops.
+  void request_user() { user_requests_.fetch_add(1); }
+  /// @brief User requests (SIGUSR1 or request_user()) received so far.
+  std::uint64_t user_requests() const { return user_requests_.load(); }
 
  private:
   std::atomic<bool> requested_{false};
   std::atomic<int> signal_{0};
+  std::atomic<std::uint64_t> user_requests_{0};
   std::mutex mutex_;
   std::condition_variable cv_;
   std::thread waiter_;
