@@ -1,20 +1,13 @@
 #include "conversion.hpp"
 
+#include "evfuse/service/event_packet_msg.hpp"
+
 #include <cstring>
 
 namespace evfuse::calibration {
 
 bool from_msg(const msg::EventPacket& packet, std::vector<Event>& out) {
-  if (packet.count() > EVFUSE_EVENT_PACKET_CAPACITY) return false;
-  const auto& src = packet.events();
-  const std::size_t base = out.size();
-  out.resize(base + packet.count());
-  for (std::uint32_t i = 0; i < packet.count(); ++i) {
-    const msg::CdEvent& e = src[i];
-    out[base + i] = Event{Microseconds(e.t_us()), e.x(), e.y(),
-                          e.polarity() != 0 ? Polarity::kOn : Polarity::kOff};
-  }
-  return true;
+  return service::events_from_msg(packet, out);
 }
 
 bool from_msg(const msg::Image& image, cv::Mat& out) {

@@ -1,5 +1,7 @@
 #include "conversion.hpp"
 
+#include "evfuse/service/event_packet_msg.hpp"
+
 #include <cstring>
 
 #include "evfuse/core/checksum.hpp"
@@ -7,16 +9,7 @@
 namespace evfuse::event_frames {
 
 bool from_msg(const msg::EventPacket& packet, std::vector<Event>& out) {
-  if (packet.count() > EVFUSE_EVENT_PACKET_CAPACITY) return false;
-  const auto& src = packet.events();
-  const std::size_t base = out.size();
-  out.resize(base + packet.count());
-  for (std::uint32_t i = 0; i < packet.count(); ++i) {
-    const msg::CdEvent& e = src[i];
-    out[base + i] = Event{Microseconds(e.t_us()), e.x(), e.y(),
-                          e.polarity() != 0 ? Polarity::kOn : Polarity::kOff};
-  }
-  return true;
+  return service::events_from_msg(packet, out);
 }
 
 void to_msg(const cv::Mat& frame, Microseconds sensor_t, Timestamp stamp, std::uint64_t seq,

@@ -18,4 +18,5 @@ evfuse_add_test(test_calibration_service_params
           ${EVFUSE_SOURCE_ROOT}/services/calibration/time_map.cpp
   LIBS evfuse_calib evfuse_msgs)
 target_include_directories(test_calibration_service_params PRIVATE
-                           ${EVFUSE_SOURCE_ROOT}/services/calibration)
+                           ${EVFUSE_SOURCE_ROOT}/services/calibration
+                           ${EVFUSE_SOURCE_ROOT}/services/runtime/include)
