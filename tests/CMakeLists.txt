@@ -2,9 +2,13 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
-# @brief evfuse_add_test(NAME SOURCES ... LIBS ... [LABELS ...]) — one gtest executable.
+# @brief evfuse_add_test(NAME SOURCES ... LIBS ... [LABELS ...] [TIMEOUT s]) — one gtest
+# executable; every test in it is bounded by TIMEOUT (default 120 s).
 function(evfuse_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT T_TIMEOUT)
+    set(T_TIMEOUT 120)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -17,10 +21,10 @@ function(evfuse_add_test name)
   endif()
   if(T_LABELS STREQUAL "integration")
     # Multi-process runs compete for the 2 cores: run them one at a time, bounded.
-    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL TRUE TIMEOUT 120
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL TRUE TIMEOUT ${T_TIMEOUT}
                          DISCOVERY_TIMEOUT 60)
   else()
-    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT 120 DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} PROPERTIES LABELS "${T_LABELS}" TIMEOUT ${T_TIMEOUT} DISCOVERY_TIMEOUT 60)
   endif()
 endfunction()
 

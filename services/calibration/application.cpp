@@ -130,7 +130,7 @@ class Calibrator {
     if (have_seq_ && seq != next_seq_) rt_.health().add_drops(seq - next_seq_);
     have_seq_ = true;
     next_seq_ = seq + 1;
-    if (t_begin + Microseconds(1'000'000) < newest_t_) restart_timeline();
+    if (t_begin + Microseconds(1'000'000) < newest_t_) restart_timeline(stamp);
     map_.add(stamp, t_begin);
     const Microseconds last = events_.empty() ? Microseconds(0) : events_.back().t;
     for (const Event& e : decoded_) {
@@ -141,13 +141,18 @@ class Calibrator {
     trim();
   }
 
-  void restart_timeline() {
+  // RGB frames still waiting for a packet belong to the old timeline unless they are at most
+  // a second older than the first packet of the new one.
+  void restart_timeline(std::uint64_t stamp_ns) {
     rt_.log().warn("event sensor time went back: the buffers restart");
     map_.reset();
     events_.clear();
     frames_.clear();
     frame_stamps_.clear();
     newest_t_ = Microseconds(0);
+    while (!pending_.empty() && pending_.front().second + 1'000'000'000ULL < stamp_ns) {
+      pending_.pop_front();
+    }
   }
 
   void take_images() {

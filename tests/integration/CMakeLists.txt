@@ -1,9 +1,14 @@
 # Bounded multi-process runs over real Fast DDS. Each test starts the real binaries.
+# evfuse_add_integration_test(NAME [TIMEOUT s] service targets ...)
 function(evfuse_add_integration_test name)
+  cmake_parse_arguments(I "" "TIMEOUT" "" ${ARGN})
+  if(NOT I_TIMEOUT)
+    set(I_TIMEOUT 120)
+  endif()
   evfuse_add_test(${name} SOURCES ${name}.cpp LIBS evfuse_core nlohmann_json::nlohmann_json
-                  LABELS integration)
+                  LABELS integration TIMEOUT ${I_TIMEOUT})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  add_dependencies(${name} evfuse ${ARGN})
+  add_dependencies(${name} evfuse ${I_UNPARSED_ARGUMENTS})
 endfunction()
 
 evfuse_add_integration_test(test_dds_frames)
@@ -25,6 +30,7 @@ target_link_libraries(test_motion_service PRIVATE evfuse_dds evfuse_vision openc
                       opencv_imgcodecs opencv_videoio)
 evfuse_add_integration_test(test_simulate)
 evfuse_add_integration_test(test_calibrate)
-evfuse_add_integration_test(test_calibration_service evfuse-calibration evfuse-rgb_capture
-                            evfuse-event_driver)
+# Two recordings replayed at a quarter of real time, two calibrations: about a minute idle.
+evfuse_add_integration_test(test_calibration_service TIMEOUT 300 evfuse-calibration
+                            evfuse-rgb_capture evfuse-event_driver)
 target_link_libraries(test_calibration_service PRIVATE evfuse_dds yaml-cpp)

@@ -1,16 +1,21 @@
 // A real recording through event_driver and event_frames, two processes over DDS: every decoded
 // event arrives, every published frame equals the one computed offline from the same file, and
-// trigger edges arrive on their topic.
+// trigger edges arrive on their topic; aligned frames follow the newest published extrinsic
+// calibration.
 #include <signal.h>
 
+#include <functional>
 #include <map>
 
 #include <opencv2/core.hpp>
 
 #include "evfuse/config/document.hpp"
+#include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
+#include "evfuse/events/alignment.hpp"
 #include "evfuse/events/filter_chain.hpp"
 #include "evfuse/io/reader.hpp"
+#include "evfuse/msg/ExtrinsicPubSubTypes.h"
 #include "evfuse/msg/ImagePubSubTypes.h"
 #include "evfuse/msg/TriggersPubSubTypes.h"
 #include "helpers.hpp"
@@ -28,14 +33,21 @@ std::string replace_all(std::string s, const std::string& from, const std::strin
   return s;
 }
 
-struct Setup {
+struct PipelineSetup {
   TempDir dir;
   std::string events_topic = unique("events");
   std::string triggers_topic = unique("triggers");
   std::string frame_topic = unique("frames");
   std::filesystem::path driver_cfg, frames_cfg, report;
 
-  Setup(const std::string& recording, SensorSize sensor, int min_events) {
+  /// Aligned output: frames warped into a `rgb` image, transforms taken from `calib_topic`.
+  struct Aligned {
+    cv::Size rgb;
+    std::string calib_topic;
+  };
+
+  PipelineSetup(const std::string& recording, SensorSize sensor, int min_events,
+                const std::optional<Aligned>& aligned = std::nullopt) {
     report = dir.path / "report.json";
     auto common = [&](std::string s) {
       s = replace_all(s, "../dds/evfuse_profiles.xml", kProfiles);
@@ -48,7 +60,12 @@ struct Setup {
     driver_cfg = dir.write("event_driver.yaml", d);
     std::string f = common(read_text(kConfigDir + "/event_frames.yaml"));
     f = replace_all(f, "calibration_topic: evfuse/calibration/extrinsic",
-                    "calibration_topic: \"\"");
+                    "calibration_topic: " + (aligned ? aligned->calib_topic : "\"\""));
+    if (aligned) {
+      f = replace_all(f, "  enabled: false\n  rgb_width: 1920",
+                      "  enabled: true\n  rgb_width: " + std::to_string(aligned->rgb.width));
+      f = replace_all(f, "rgb_height: 1200", "rgb_height: " + std::to_string(aligned->rgb.height));
+    }
     f = replace_all(f, "report_path: \"\"", "report_path: \"" + report.string() + "\"");
     f = replace_all(f, "width: 640 ", "width: " + std::to_string(sensor.width) + " ");
     f = replace_all(f, "height: 480", "height: " + std::to_string(sensor.height));
@@ -63,7 +80,7 @@ struct Offline {
   std::uint64_t events = 0;  ///< events the driver publishes (after its time guard)
 };
 
-Offline offline_frames(const std::string& recording, const Setup& s, SensorSize sensor) {
+Offline offline_frames(const std::string& recording, const PipelineSetup& s, SensorSize sensor) {
   const auto& frames_cfg = s.frames_cfg;
   auto driver_doc = config::Document::open(s.driver_cfg);
   EXPECT_TRUE(driver_doc.ok());
@@ -81,6 +98,7 @@ Offline offline_frames(const std::string& recording, const Setup& s, SensorSize 
   std::vector<events::Frame> frames;
   Offline out;
   Microseconds last{};
+  std::optional<Microseconds> first;
   while (true) {
     ev.clear();
     auto n = reader.read_next(ev, trig, 1 << 16);
@@ -91,7 +109,17 @@ Offline offline_frames(const std::string& recording, const Setup& s, SensorSize 
     kept.clear();
     chain.process(ordered, kept);
     acc.push(kept, frames);
-    if (!ordered.empty()) last = ordered.back().t;
+    if (!ordered.empty()) {
+      if (!first) first = ordered.front().t;
+      last = ordered.back().t;
+    }
+  }
+  // event_frames flushes at each packet's end: the driver's slices are packet_duration_s long
+  // from the first event, so the last one ends after the last event, on that grid.
+  if (first) {
+    const auto d = std::chrono::duration_cast<Microseconds>(
+        driver_doc->root().section("output").get_seconds("packet_duration_s"));
+    last = *first + d * ((last - *first) / d + 1);
   }
   acc.flush(last, frames);
   for (auto& f : frames) out.frames[f.t.count()] = f.image;
@@ -103,7 +131,9 @@ struct Received {
   std::vector<std::pair<std::int64_t, int>> triggers;
 };
 
-Received run_pipeline(const Setup& s) {
+/// Runs event_frames and event_driver; `on_frame(count)` is called after each received frame.
+Received run_pipeline(
+    const PipelineSetup& s, const std::function<void(std::size_t)>& on_frame = [](std::size_t) {}) {
   auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-consumer"});
   EXPECT_TRUE(part.ok());
   auto frames =
@@ -126,7 +156,9 @@ Received run_pipeline(const Setup& s) {
         cv::Mat img(static_cast<int>(m.height()), static_cast<int>(m.width()), CV_8UC1,
                     const_cast<std::uint8_t*>(m.data().data()));
         cv::Mat copy = img.clone();
-        if (b->still_valid(i)) r.frames[m.sensor_t_us()] = copy;
+        if (!b->still_valid(i)) continue;
+        r.frames[m.sensor_t_us()] = copy;
+        on_frame(r.frames.size());
       }
     }
     auto tb = trig->take(8);
@@ -149,7 +181,7 @@ Received run_pipeline(const Setup& s) {
 
 void expect_recording_matches_offline(const std::string& recording, SensorSize sensor,
                                       int min_events, std::size_t expected_triggers) {
-  Setup s(recording, sensor, min_events);
+  PipelineSetup s(recording, sensor, min_events);
   const auto decoded = io::inspect(recording);
   ASSERT_TRUE(decoded.ok());
   const Received r = run_pipeline(s);
@@ -210,6 +242,88 @@ TEST(EventPipeline, DamagedRecordingIsDecodedUpToTheDamageAndNothingCrashes) {
   ASSERT_TRUE(summary.ok());
   ASSERT_GT(summary->errors, 0u);
   expect_recording_matches_offline(damaged.string(), {640, 480}, 30, 0);
+}
+
+msg::ExtrinsicCalibration calibration(const cv::Matx33d& t, std::uint64_t seq) {
+  msg::ExtrinsicCalibration m;
+  m.header().seq(seq);
+  m.status(EVFUSE_CALIB_STATUS_REFINED);
+  m.event_width(640);
+  m.event_height(480);
+  m.rgb_width(960);
+  m.rgb_height(600);
+  for (int k = 0; k < 9; ++k) m.transform()[static_cast<std::size_t>(k)] = t.val[k];
+  return m;
+}
+
+// A calibration published before event_frames starts (transient local) replaces the YAML's
+// transform; one published mid-stream replaces that: every received frame equals the offline
+// frame warped with one of the three transforms, in that order, and the last two both occur.
+TEST(EventPipeline, AlignedFramesFollowTheNewestPublishedCalibration) {
+  TempDir sim_dir;
+  const auto sim = sim_dir.path / "sim";
+  auto simulate = start({kEvfuse, "simulate", "--out", sim.string(), "--seconds", "2", "--seed",
+                         "3", "--rgb-size", "320x200", "--rgb-fps", "10", "--quiet"});
+  ASSERT_EQ(simulate.wait(milliseconds(60000)), 0) << simulate.err();
+  const std::string recording = (sim / "events.raw").string();
+  const cv::Size rgb(960, 600);
+  const std::string calib_topic = unique("extrinsic");
+  const PipelineSetup s(recording, {640, 480}, 30, PipelineSetup::Aligned{rgb, calib_topic});
+  {  // replay at half speed: 101 frames (50 Hz) over 4 s
+    const std::string d = replace_all(read_text(s.driver_cfg), "speed: 1.0", "speed: 0.5");
+    s.dir.write("event_driver.yaml", d);
+  }
+  const std::vector<cv::Matx33d> transforms = {
+      {3, 0, 0, 0, 2.5, 0, 0, 0, 1},  // the YAML default (before any calibration)
+      {1.25, 0.02, 100, -0.02, 1.25, -10, 0, 0, 1},
+      {1.25, 0.02, 108, -0.02, 1.25, -16, 1e-5, 0, 1}};
+
+  auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-calibration"});
+  ASSERT_TRUE(part.ok());
+  auto pub = dds::Publisher<msg::ExtrinsicCalibrationPubSubType>::create(*part, calib_topic,
+                                                                         "calibration_writer");
+  ASSERT_TRUE(pub.ok()) << pub.error().message;
+  ASSERT_TRUE(pub->write(calibration(transforms[1], 0)));
+  bool second_sent = false;
+  const Received r = run_pipeline(s, [&](std::size_t n) {
+    if (n == 30 && !second_sent) second_sent = pub->write(calibration(transforms[2], 1));
+  });
+  ASSERT_TRUE(second_sent) << "fewer than 30 frames arrived: " << r.frames.size();
+
+  const Offline offline = offline_frames(recording, s, {640, 480});
+  std::vector<events::EventAligner> aligners;
+  for (const auto& t : transforms) {
+    events::EventAligner::Params p;
+    p.rgb_size = rgb;
+    p.transform = t;
+    aligners.emplace_back(p);
+  }
+  std::vector<int> phases;  // the one transform each frame matches, in time order
+  std::size_t ambiguous = 0;
+  for (const auto& [t, img] : r.frames) {
+    auto it = offline.frames.find(t);
+    ASSERT_NE(it, offline.frames.end()) << "frame at t=" << t << " not computed offline";
+    std::vector<int> matches;
+    for (std::size_t k = 0; k < aligners.size(); ++k) {
+      cv::Mat warped;
+      aligners[k].warp(it->second, warped);
+      ASSERT_EQ(warped.size(), img.size());
+      if (cv::countNonZero(warped != img) == 0) matches.push_back(static_cast<int>(k));
+    }
+    ASSERT_FALSE(matches.empty()) << "frame at t=" << t << " matches no transform";
+    if (matches.size() > 1) {
+      ++ambiguous;  // e.g. an empty frame
+      continue;
+    }
+    phases.push_back(matches[0]);
+  }
+  EXPECT_TRUE(std::is_sorted(phases.begin(), phases.end())) << "a frame used an older transform";
+  const auto count = [&](int k) { return std::count(phases.begin(), phases.end(), k); };
+  std::cout << r.frames.size() << " frames: " << count(0) << " with the YAML transform, "
+            << count(1) << " with the first calibration, " << count(2) << " with the second, "
+            << ambiguous << " ambiguous\n";
+  EXPECT_GT(count(1), 0);
+  EXPECT_GT(count(2), 40);  // of about 70 after the switch
 }
 
 }  // namespace
