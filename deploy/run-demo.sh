@@ -8,6 +8,11 @@
 #                        EVFUSE_DEMO_VIDEO) in a loop at its rate -> evfuse/rgb/image
 #   evfuse-motion        camera-shake rejection + two-frame motion masks -> evfuse/rgb/motion
 #   evfuse-health_monitor  evfuse/health of every process -> status table + health.jsonl
+# then targetless calibration on a simulated day scene with a known transform (evfuse simulate):
+#   evfuse-rgb_capture + evfuse-event_driver replay it with a shared start at quarter speed,
+#   evfuse-calibration calibrates from the traffic -> evfuse/calibration/extrinsic (+ a YAML that
+#   evfuse calibrate --eval scores against the ground truth), evfuse-event_frames warps its
+#   frames into the RGB image with the published transform;
 # then the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events; motion).
 # Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
 set -euo pipefail
@@ -29,11 +34,12 @@ cmake --build "$BUILD_DIR" -j "$(nproc)"
 mkdir -p "$OUT"
 
 # Demo configs: the defaults of deploy/config with absolute paths and demo outputs.
-config() {  # config NAME SED-EXPRESSION...
-  local name=$1; shift
+config_as() {  # config_as NAME OUT-NAME SED-EXPRESSION...
+  local name=$1 out=$2; shift 2
   sed -e "s|profiles_file: ../dds/|profiles_file: $ROOT/deploy/dds/|" "$@" \
-    "deploy/config/$name.yaml" > "$OUT/$name.yaml"
+    "deploy/config/$name.yaml" > "$OUT/$out.yaml"
 }
+config() { local name=$1; shift; config_as "$name" "$name" "$@"; }
 config health_monitor -e "s|json_lines_path: \"\"|json_lines_path: \"$OUT/health.jsonl\"|"
 config event_frames -e "s|report_path: \"\"|report_path: \"$OUT/event_frames_report.json\"|"
 config event_driver -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $RECORDING|" \
@@ -43,13 +49,65 @@ config rgb_capture -e "s|^source: aravis|source: files|" -e "s|  path: \"\"|  pa
 config motion -e "s|width: 1920 |width: $VIDEO_W |" -e "s|height: 1200|height: $VIDEO_H|" \
   -e "s|report_path: \"\"|report_path: \"$OUT/motion_report.json\"|"
 
+# Targetless calibration over DDS on a simulated recording (4.5 s, 960x600 RGB at 25 fps).
+calibration_stage() {
+  local sim=$OUT/sim result=$OUT/calibration_result.yaml
+  echo "== calibration: simulating a day scene with a known transform (evfuse simulate)"
+  "$BUILD_DIR/tools/evfuse" simulate --out "$sim" --seconds 4.5 --rgb-size 960x600 --rgb-fps 25 \
+    --quiet
+  local start_at
+  start_at=$(python3 -c 'import time; print(f"{time.time() + 8:.3f}")')
+  config_as rgb_capture rgb_capture_sim -e "s|^source: aravis|source: files|" \
+    -e "s|  path: \"\"|  path: $sim/rgb|" -e "s|timestamps_csv: \"\"|timestamps_csv: $sim/rgb_timestamps.csv|" \
+    -e "s|speed: 1.0|speed: 0.25|" -e "s|wait_for_subscribers_s: 0 |wait_for_subscribers_s: 30 |" \
+    -e "s|start_at_unix_s: 0 |start_at_unix_s: $start_at |" -e "s|name: rgb_capture|name: rgb_capture_sim|"
+  config_as event_driver event_driver_sim \
+    -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $sim/events.raw|" \
+    -e "s|speed: 1.0|speed: 0.25|" -e "s|wait_for_subscribers_s: 5.0|wait_for_subscribers_s: 30|" \
+    -e "s|start_at_unix_s: 0 |start_at_unix_s: $start_at |" -e "s|name: event_driver |name: event_driver_sim |"
+  config_as calibration_service calibration \
+    -e "s|config: calibration.yaml|config: $ROOT/deploy/config/calibration.yaml|" \
+    -e "s|result_path: \"\"|result_path: $result|"
+  config_as event_frames event_frames_aligned -e "s|name: event_frames|name: event_frames_aligned|" \
+    -e "/^alignment:/,/^output:/{s|  enabled: false|  enabled: true|;s|rgb_width: 1920|rgb_width: 960|;s|rgb_height: 1200|rgb_height: 600|}" \
+    -e "s|report_path: \"\"|report_path: \"$OUT/event_frames_aligned_report.json\"|"
+  rm -f "$result"
+  "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames_aligned.yaml" 2> "$OUT/event_frames_aligned.log" &
+  pids+=($!)
+  "$BIN/calibration/evfuse-calibration" -c "$OUT/calibration.yaml" 2> "$OUT/calibration.log" &
+  pids+=($!)
+  "$BIN/rgb_capture/evfuse-rgb_capture" -c "$OUT/rgb_capture_sim.yaml" 2> "$OUT/rgb_capture_sim.log" &
+  local rgb_pid=$!
+  "$BIN/event_driver/evfuse-event_driver" -c "$OUT/event_driver_sim.yaml" 2> "$OUT/event_driver_sim.log" &
+  local driver_pid=$!
+  echo "== calibration: replaying it at quarter speed; evfuse-calibration calibrates from the traffic"
+  for _ in $(seq 240); do [ -f "$result" ] && break; sleep 0.5; done
+  wait "$rgb_pid" "$driver_pid" || true
+  sleep 1
+  kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
+  grep -E "calibration published|not published" "$OUT/calibration.log" | sed 's/^.*\] //' || true
+  grep -E "extrinsic calibration updated" "$OUT/event_frames_aligned.log" | sed 's/^.*\] //' || true
+  if [ ! -f "$result" ]; then
+    echo "run-demo: no calibration was published (see $OUT/calibration.log)" >&2
+    return 1
+  fi
+  echo "calibration vs ground truth: $("$BUILD_DIR/tools/evfuse" calibrate --out "$result" \
+    --eval "$sim/calibration_gt.yaml" --json)"
+  echo "event_frames (aligned) report: $(tr -d ' \n' < "$OUT/event_frames_aligned_report.json")"
+  grep -E "\] calibration +(running|degraded)" "$OUT/health_monitor.log" | tail -n 1 || true
+}
+
 pids=()
-cleanup() { for p in "${pids[@]}"; do kill -TERM "$p" 2>/dev/null || true; done; wait || true; }
+monitor_pid=
+cleanup() {
+  for p in "${pids[@]}" $monitor_pid; do kill -TERM "$p" 2>/dev/null || true; done
+  wait || true
+}
 trap cleanup EXIT
 BIN=$BUILD_DIR/services
 rm -f "$OUT/health.jsonl"
 "$BIN/health_monitor/evfuse-health_monitor" -c "$OUT/health_monitor.yaml" 2> "$OUT/health_monitor.log" &
-pids+=($!)
+monitor_pid=$!
 "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames.yaml" 2> "$OUT/event_frames.log" &
 pids+=($!)
 "$BIN/motion/evfuse-motion" -c "$OUT/motion.yaml" 2> "$OUT/motion.log" &
@@ -69,6 +127,9 @@ echo "rgb_capture report: $(tr -d ' \n' < "$OUT/rgb_capture_report.json")"
 echo "motion report: $(tr -d ' \n' < "$OUT/motion_report.json")"
 echo "== health table (health_monitor)"
 grep -E "event_driver|event_frames|rgb_capture|motion" "$OUT/health_monitor.log" | tail -n 4
+
+calibration_stage
+kill -TERM "$monitor_pid"; wait "$monitor_pid" || true
 
 echo "== evfuse bench dds (separate publisher and subscriber processes)"
 "$BUILD_DIR/tools/evfuse" bench dds --json --frames 250 --packets 2000 > "$OUT/bench_dds.json"

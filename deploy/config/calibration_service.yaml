@@ -39,3 +39,6 @@ monitor:
 output:
   topic: evfuse/calibration/extrinsic   # ExtrinsicCalibration, profile calibration_writer
   sensor_id: 0                  # written into every header
+  result_path: ""               # "" = off; else a YAML (relative to this file) rewritten
+                                # atomically with every published calibration, in the format of
+                                # `evfuse calibrate --out` (evfuse.calibration.v1)

@@ -9,6 +9,7 @@
 
 #include "conversion.hpp"
 #include "drift.hpp"
+#include "evfuse/calib/config.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/service/runtime.hpp"
@@ -282,6 +283,7 @@ class Calibrator {
       return;
     }
     ++published_;
+    write_result(r);
     transform_ = r.transform;
     error_px_ = r.reprojection_error_px;
     state_ = State::kOk;
@@ -292,6 +294,22 @@ class Calibrator {
     rt_.log().info("calibration published: {}, reprojection error {:.2f} px, {} pairs, {:.1f} s",
                    r.refined ? "refined" : "coarse", r.reprojection_error_px, r.pairs_used,
                    r.seconds_edges + r.seconds_chain + r.seconds_photometric);
+  }
+
+  // Written next to the target, then renamed: a reader never sees half a file.
+  void write_result(const calib::CalibrationResult& r) {
+    const auto& path = p_.output.result_path;
+    if (path.empty()) return;
+    auto tmp = path;
+    tmp += ".tmp";
+    const cv::Size event(job_info_.sensor.width, job_info_.sensor.height);
+    Status s = calib::write_result_yaml(tmp, r, event, job_info_.rgb, "evfuse-calibration");
+    std::error_code ec;
+    if (s) std::filesystem::rename(tmp, path, ec);
+    if (!s || ec) {
+      rt_.health().add_errors();
+      rt_.log().error("cannot write {}: {}", path.string(), !s ? s.error().message : ec.message());
+    }
   }
 
   void monitor() {

@@ -71,7 +71,10 @@ Params Params::from_yaml(const config::Node& root) {
   p.max_error_px = root.section("acceptance").get<double>("max_error_px");
   p.monitor = monitor_from(root.section("monitor"));
   const auto out = root.section("output");
-  p.output = {out.get<std::string>("topic"), out.get<std::uint32_t>("sensor_id")};
+  p.output = {out.get<std::string>("topic"), out.get<std::uint32_t>("sensor_id"), {}};
+  if (!out.get<std::string>("result_path").empty()) {
+    p.output.result_path = out.get_path("result_path");
+  }
   return p;
 }
 
@@ -91,6 +94,11 @@ config::Issues Params::validate() const {
   config::require_range(issues, "acceptance.max_error_px", max_error_px, 0.01, 100);
   validate_monitor(monitor, issues);
   if (output.topic.empty()) issues.push_back({"output.topic", "expected a topic"});
+  if (!output.result_path.empty() &&
+      !std::filesystem::is_directory(output.result_path.parent_path())) {
+    issues.push_back({"output.result_path", "expected a file in an existing folder, got '" +
+                                                output.result_path.string() + "'"});
+  }
   return issues;
 }
 

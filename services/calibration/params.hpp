@@ -50,6 +50,7 @@ struct MonitorParams {
 struct OutputParams {
   std::string topic;
   std::uint32_t sensor_id = 0;
+  std::filesystem::path result_path;  ///< Empty = off; else each published result (YAML).
 };
 
 /// @brief The whole file.

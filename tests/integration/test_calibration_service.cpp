@@ -98,7 +98,7 @@ struct ServiceSetup {
   std::string rgb_topic = unique("rgb"), events_topic = unique("events");
   std::string triggers_topic = unique("triggers"), calib_topic = unique("extrinsic");
   std::string name = "calibration-it-" + std::to_string(getpid()) + unique("");
-  std::filesystem::path calib_cfg;
+  std::filesystem::path calib_cfg, result = dir.path / "latest_calibration.yaml";
 
   explicit ServiceSetup(const std::map<std::string, std::string>& overrides = {}) {
     calib_cfg = dir.write("calibration_service.yaml", calibration_config(overrides));
@@ -165,6 +165,7 @@ struct ServiceSetup {
     s = replace(s, "period_s: 2.0", "period_s: 1.0");
     s = replace(s, "window_s: 4.0", "window_s: 2.9");  // the whole 3 s recording
     s = replace(s, "max_fps: 12.5", "max_fps: 25");
+    s = replace(s, "result_path: \"\"", "result_path: " + result.string());
     for (const auto& [from, to] : overrides) s = replace(s, from, to);
     return replace(s, "topic: evfuse/calibration/extrinsic", "topic: " + calib_topic);
   }
@@ -254,6 +255,26 @@ TEST(CalibrationService, PublishesTheSimulatedTransformToLateJoinersToo) {
   EXPECT_GT(m->inliers(), 100u);
   EXPECT_LE(m->reprojection_error_px(), 4.0);
   EXPECT_LT(report(*m, kTransformA, "calibration of A"), 2.0);
+
+  // output.result_path holds the same transform, in the format `evfuse calibrate --eval` reads
+  // (written right after the DDS write).
+  for (int i = 0; i < 100 && !std::filesystem::exists(s.result); ++i) {
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  ASSERT_TRUE(std::filesystem::exists(s.result)) << s.result;
+  const auto saved = YAML::LoadFile(s.result.string());
+  EXPECT_EQ(saved["source"].as<std::string>(), "evfuse-calibration");
+  EXPECT_EQ(saved["status"].as<std::string>(), "ok");
+  const auto saved_t = saved["transform"].as<std::vector<double>>();
+  ASSERT_EQ(saved_t.size(), 9u);
+  for (std::size_t k = 0; k < 9; ++k) EXPECT_DOUBLE_EQ(saved_t[k], m->transform()[k]) << k;
+  auto eval = start({kEvfuse, "calibrate", "--out", s.result.string(), "--eval",
+                     (s.dir.path / "a" / "calibration_gt.yaml").string(), "--json"});
+  ASSERT_EQ(eval.wait(milliseconds(10000)), 0) << eval.err();
+  const double eval_mean = last_json(eval.out())["eval"]["mean_px"].get<double>();
+  EXPECT_NEAR(
+      eval_mean,
+      mean_grid_distance(m->transform(), {kTransformA.begin(), kTransformA.end()}, 640, 480), 0.01);
 
   // A reader created now still gets the last accepted calibration.
   auto late_part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-calibration-late"});

@@ -162,12 +162,12 @@ CalibrationConfig CalibrationConfig::from_yaml(const config::Node& root) {
 }
 
 Status write_result_yaml(const std::filesystem::path& path, const CalibrationResult& r,
-                         cv::Size event_size, cv::Size rgb_size) {
+                         cv::Size event_size, cv::Size rgb_size, std::string_view source) {
   YAML::Emitter y;
   y.SetDoublePrecision(17);
   y << YAML::BeginMap;
   y << YAML::Key << "format" << YAML::Value << "evfuse.calibration.v1";
-  y << YAML::Key << "source" << YAML::Value << "evfuse calibrate";
+  y << YAML::Key << "source" << YAML::Value << std::string(source);
   y << YAML::Key << "status" << YAML::Value << std::string(to_string(r.status));
   y << YAML::Key << "message" << YAML::Value << r.message;
   y << YAML::Key << "model" << YAML::Value << std::string(to_string(r.model));

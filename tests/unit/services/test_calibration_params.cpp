@@ -64,6 +64,18 @@ TEST(CalibrationParams, DeployedConfigLoads) {
   EXPECT_DOUBLE_EQ(p->monitor.drift_ratio, 0.7);
   EXPECT_EQ(p->monitor.confirm, 3);
   EXPECT_EQ(p->output.topic, "evfuse/calibration/extrinsic");
+  EXPECT_TRUE(p->output.result_path.empty());
+}
+
+TEST(CalibrationParams, ResultPathIsRelativeToTheFileAndNeedsAnExistingFolder) {
+  auto r = config::load<Params>(config::Document::parse(
+      replace(read_config(), "result_path: \"\"", "result_path: latest.yaml"), "x.yaml", kDir));
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r->output.result_path, std::filesystem::path(kDir) / "latest.yaml");
+  EXPECT_EQ(error_of(replace(read_config(), "result_path: \"\"", "result_path: no/such/x.yaml")),
+            "calibration_service.yaml:" + std::to_string(line_of("result_path: \"\"")) +
+                ": key 'output.result_path': expected a file in an existing folder, got '" + kDir +
+                "/no/such/x.yaml'");
 }
 
 TEST(CalibrationParams, ModesParse) {

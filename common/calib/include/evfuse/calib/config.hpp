@@ -30,9 +30,10 @@ struct CalibrationConfig {
 /// @brief Writes the result YAML (format evfuse.calibration.v1): `status`, `message`, and when
 /// the status is ok `transform` (9 numbers row-major, event px -> RGB px), `model`,
 /// `reprojection_error_px`, `pairs_used`, `frames_used` and diagnostics. A failed calibration
-/// writes its best matrix, if any, only as `rejected_transform`.
+/// writes its best matrix, if any, only as `rejected_transform`. `source` names the writer.
 Status write_result_yaml(const std::filesystem::path& path, const CalibrationResult& r,
-                         cv::Size event_size, cv::Size rgb_size);
+                         cv::Size event_size, cv::Size rgb_size,
+                         std::string_view source = "evfuse calibrate");
 
 /// @brief Reads `transform` (9 numbers) from a YAML file (calibration_gt.yaml or a result).
 Result<Mat3> read_transform_yaml(const std::filesystem::path& path);
