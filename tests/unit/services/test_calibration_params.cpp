@@ -5,11 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include "conversion.hpp"
+#include "deployed_config.hpp"
 #include "evfuse/config/document.hpp"
 #include "params.hpp"
 #include "time_map.hpp"
@@ -17,37 +16,12 @@
 namespace evfuse::calibration {
 namespace {
 
-const std::string kDir = EVFUSE_SOURCE_DIR "/deploy/config";
-const std::string kConfig = kDir + "/calibration_service.yaml";
-
-std::string read_config() {
-  std::ifstream in(kConfig);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  if (pos != std::string::npos) s.replace(pos, from.size(), to);
-  return s;
-}
-
-std::string error_of(const std::string& text) {
-  auto r = config::load<Params>(config::Document::parse(text, "calibration_service.yaml", kDir));
-  return r.ok() ? "" : r.error().message;
-}
-
-int line_of(const std::string& what) {
-  const std::string t = read_config();
-  const auto pos = t.find(what);
-  EXPECT_NE(pos, std::string::npos) << what;
-  return 1 + static_cast<int>(std::count(t.begin(), t.begin() + static_cast<long>(pos), '\n'));
-}
+const test::DeployedConfig<Params> kFile("calibration_service.yaml");
 
 TEST(CalibrationParams, DeployedConfigLoads) {
-  auto p = config::load<Params>(kConfig);
+  auto p = config::load<Params>(kFile.path());
   ASSERT_TRUE(p.ok()) << p.error().message;
-  EXPECT_EQ(p->algorithm_file, std::filesystem::path(kDir) / "calibration.yaml");
+  EXPECT_EQ(p->algorithm_file, std::filesystem::path(kFile.dir()) / "calibration.yaml");
   EXPECT_EQ(p->algorithm.model, calib::Model::kHomography);
   EXPECT_EQ(p->algorithm.event_edges.window, Microseconds(5000));
   EXPECT_EQ(p->input.rgb_topic, "evfuse/rgb/image");
@@ -69,54 +43,60 @@ TEST(CalibrationParams, DeployedConfigLoads) {
 
 TEST(CalibrationParams, ResultPathIsRelativeToTheFileAndNeedsAnExistingFolder) {
   auto r = config::load<Params>(config::Document::parse(
-      replace(read_config(), "result_path: \"\"", "result_path: latest.yaml"), "x.yaml", kDir));
+      test::replace(kFile.text(), "result_path: \"\"", "result_path: latest.yaml"), "x.yaml",
+      kFile.dir()));
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_EQ(r->output.result_path, std::filesystem::path(kDir) / "latest.yaml");
-  EXPECT_EQ(error_of(replace(read_config(), "result_path: \"\"", "result_path: no/such/x.yaml")),
-            "calibration_service.yaml:" + std::to_string(line_of("result_path: \"\"")) +
-                ": key 'output.result_path': expected a file in an existing folder, got '" + kDir +
-                "/no/such/x.yaml'");
+  EXPECT_EQ(r->output.result_path, std::filesystem::path(kFile.dir()) / "latest.yaml");
+  EXPECT_EQ(kFile.error_of(
+                test::replace(kFile.text(), "result_path: \"\"", "result_path: no/such/x.yaml")),
+            "calibration_service.yaml:" + std::to_string(kFile.line_of("result_path: \"\"")) +
+                ": key 'output.result_path': expected a file in an existing folder, got '" +
+                kFile.dir() + "/no/such/x.yaml'");
 }
 
 TEST(CalibrationParams, ModesParse) {
   for (const auto& [text, mode] :
        {std::pair{"periodic", Mode::kPeriodic}, std::pair{"on_demand", Mode::kOnDemand}}) {
     auto r = config::load<Params>(config::Document::parse(
-        replace(read_config(), "mode: once", std::string("mode: ") + text), "x.yaml", kDir));
+        test::replace(kFile.text(), "mode: once", std::string("mode: ") + text), "x.yaml",
+        kFile.dir()));
     ASSERT_TRUE(r.ok()) << r.error().message;
     EXPECT_EQ(r->schedule.mode, mode);
   }
 }
 
 TEST(CalibrationParams, BadValuesNameFileLineAndKey) {
-  const std::string t = read_config();
-  EXPECT_EQ(error_of(replace(t, "mode: once", "mode: sometimes")),
-            "calibration_service.yaml:" + std::to_string(line_of("mode: once")) +
+  const std::string t = kFile.text();
+  EXPECT_EQ(kFile.error_of(test::replace(t, "mode: once", "mode: sometimes")),
+            "calibration_service.yaml:" + std::to_string(kFile.line_of("mode: once")) +
                 ": key 'schedule.mode': expected once | periodic | on_demand, got 'sometimes'");
-  EXPECT_EQ(error_of(replace(t, "window_s: 4.0", "window_s: 0.05")),
-            "calibration_service.yaml:" + std::to_string(line_of("window_s: 4.0")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "window_s: 4.0", "window_s: 0.05")),
+            "calibration_service.yaml:" + std::to_string(kFile.line_of("window_s: 4.0")) +
                 ": key 'schedule.window_s': expected a value in [0.2, 60], got 0.05");
-  EXPECT_EQ(error_of(replace(t, "drift_ratio: 0.7", "drift_ratio: 1.5")),
-            "calibration_service.yaml:" + std::to_string(line_of("drift_ratio: 0.7")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "drift_ratio: 0.7", "drift_ratio: 1.5")),
+            "calibration_service.yaml:" + std::to_string(kFile.line_of("drift_ratio: 0.7")) +
                 ": key 'monitor.drift_ratio': expected a value in [0.01, 0.99], got 1.5");
-  EXPECT_NE(error_of(replace(t, "confirm: 3", "confirm: 3\n  confrim: 4")).find("monitor.confrim"),
+  EXPECT_NE(kFile.error_of(test::replace(t, "confirm: 3", "confirm: 3\n  confrim: 4"))
+                .find("monitor.confrim"),
             std::string::npos);
-  EXPECT_NE(error_of(replace(t, "max_error_px: 4.0", "max_error_px: wide"))
+  EXPECT_NE(kFile.error_of(test::replace(t, "max_error_px: 4.0", "max_error_px: wide"))
                 .find("acceptance.max_error_px"),
             std::string::npos);
-  const std::string periodic =
-      replace(replace(t, "mode: once", "mode: periodic"), "period_s: 600", "period_s: 1");
-  EXPECT_NE(error_of(periodic).find("'schedule.period_s': expected a period >= schedule.window_s"),
-            std::string::npos);
+  const std::string periodic = test::replace(test::replace(t, "mode: once", "mode: periodic"),
+                                             "period_s: 600", "period_s: 1");
+  EXPECT_NE(
+      kFile.error_of(periodic).find("'schedule.period_s': expected a period >= schedule.window_s"),
+      std::string::npos);
 }
 
 TEST(CalibrationParams, AlgorithmFileErrorsNameThatFile) {
-  const std::string t = read_config();
-  const std::string missing = error_of(replace(t, "config: calibration.yaml", "config: nope.yaml"));
+  const std::string t = kFile.text();
+  const std::string missing =
+      kFile.error_of(test::replace(t, "config: calibration.yaml", "config: nope.yaml"));
   EXPECT_NE(missing.find("nope.yaml"), std::string::npos) << missing;
   // The algorithm file is strict too: a service file is not a valid algorithm file.
-  const std::string wrong =
-      error_of(replace(t, "config: calibration.yaml", "config: calibration_service.yaml"));
+  const std::string wrong = kFile.error_of(
+      test::replace(t, "config: calibration.yaml", "config: calibration_service.yaml"));
   EXPECT_NE(wrong.find("calibration_service.yaml"), std::string::npos) << wrong;
 }
 

@@ -5,14 +5,13 @@
 
 #include <algorithm>
 #include <cstring>
-#include <fstream>
-#include <iterator>
 #include <memory>
 #include <string>
 
 #include <opencv2/imgproc.hpp>
 
 #include "conversion.hpp"
+#include "deployed_config.hpp"
 #include "evfuse/config/document.hpp"
 #include "evfuse/core/checksum.hpp"
 #include "params.hpp"
@@ -20,37 +19,10 @@
 namespace evfuse::motion {
 namespace {
 
-const std::string kConfig = EVFUSE_SOURCE_DIR "/deploy/config/motion.yaml";
-
-std::string read_config() {
-  std::ifstream in(kConfig);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << from;
-  if (pos != std::string::npos) s.replace(pos, from.size(), to);
-  return s;
-}
-
-/// @brief The load error of `text` as a file in deploy/config/ ("" when it loads).
-std::string error_of(const std::string& text) {
-  auto r = config::load<Params>(
-      config::Document::parse(text, "motion.yaml", EVFUSE_SOURCE_DIR "/deploy/config"));
-  return r.ok() ? "" : r.error().message;
-}
-
-/// @brief Line number (1-based) of the first line of the deployed file containing `what`.
-int line_of(const std::string& what) {
-  const std::string t = read_config();
-  const auto pos = t.find(what);
-  EXPECT_NE(pos, std::string::npos) << what;
-  return 1 + static_cast<int>(std::count(t.begin(), t.begin() + static_cast<long>(pos), '\n'));
-}
+const test::DeployedConfig<Params> kFile("motion.yaml");
 
 TEST(MotionParams, DeployedConfigLoads) {
-  auto p = config::load<Params>(kConfig);
+  auto p = config::load<Params>(kFile.path());
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_EQ(p->input.image_topic, "evfuse/rgb/image");
   EXPECT_EQ(p->input.width, 1920);
@@ -71,37 +43,38 @@ TEST(MotionParams, DeployedConfigLoads) {
 
 TEST(MotionParams, ReportPathResolvesAgainstTheFile) {
   auto r = config::load<Params>(config::Document::parse(
-      replace(read_config(), "report_path: \"\"", "report_path: out/motion.json"), "motion.yaml",
-      EVFUSE_SOURCE_DIR "/deploy/config"));
+      test::replace(kFile.text(), "report_path: \"\"", "report_path: out/motion.json"),
+      "motion.yaml", EVFUSE_SOURCE_DIR "/deploy/config"));
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->output.report_path.lexically_normal(),
             std::filesystem::path(EVFUSE_SOURCE_DIR "/deploy/config/out/motion.json"));
 }
 
 TEST(MotionParams, BadValuesNameFileLineAndKey) {
-  const std::string t = read_config();
-  EXPECT_EQ(error_of(replace(t, "width: 1920", "width: 0")),
-            "motion.yaml:" + std::to_string(line_of("width: 1920")) +
+  const std::string t = kFile.text();
+  EXPECT_EQ(kFile.error_of(test::replace(t, "width: 1920", "width: 0")),
+            "motion.yaml:" + std::to_string(kFile.line_of("width: 1920")) +
                 ": key 'input.width': expected a value in [1, 16384], got 0");
-  EXPECT_EQ(error_of(replace(t, "opencv_threads: 1", "opencv_threads: -2")),
-            "motion.yaml:" + std::to_string(line_of("opencv_threads")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "opencv_threads: 1", "opencv_threads: -2")),
+            "motion.yaml:" + std::to_string(kFile.line_of("opencv_threads")) +
                 ": key 'processing.opencv_threads': expected a value in [0, 64], got -2");
-  EXPECT_EQ(error_of(replace(t, "difference_topic: \"\"", "difference_topic: evfuse/rgb/motion")),
-            "motion.yaml:" + std::to_string(line_of("difference_topic")) +
+  EXPECT_EQ(kFile.error_of(
+                test::replace(t, "difference_topic: \"\"", "difference_topic: evfuse/rgb/motion")),
+            "motion.yaml:" + std::to_string(kFile.line_of("difference_topic")) +
                 ": key 'output.difference_topic': expected \"\" (off) or a topic other than the "
                 "mask and image topics");
-  EXPECT_EQ(error_of(replace(t, "threshold: 20", "threshold: 255")),
-            "motion.yaml:" + std::to_string(line_of("threshold: 20")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "threshold: 20", "threshold: 255")),
+            "motion.yaml:" + std::to_string(kFile.line_of("threshold: 20")) +
                 ": key 'motion.mask.threshold': expected a value in [0, 254], got 255");
-  EXPECT_EQ(error_of(replace(t, "rule: residual", "rule: shortest")),
-            "motion.yaml:" + std::to_string(line_of("rule: residual")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "rule: residual", "rule: shortest")),
+            "motion.yaml:" + std::to_string(kFile.line_of("rule: residual")) +
                 ": key 'motion.camera_motion.rule': expected one of {length, residual}, got "
                 "'shortest'");
-  EXPECT_EQ(error_of(replace(t, "  sensor_id: 0", "  sensor_id: 0\n  sensor_idd: 1")),
-            "motion.yaml:" + std::to_string(line_of("sensor_id") + 1) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "  sensor_id: 0", "  sensor_id: 0\n  sensor_idd: 1")),
+            "motion.yaml:" + std::to_string(kFile.line_of("sensor_id") + 1) +
                 ": key 'output.sensor_idd': unknown key (not a setting here)");
-  EXPECT_EQ(error_of(replace(t, "width: 1920", "width: 16000")),
-            "motion.yaml:" + std::to_string(line_of("width: 1920")) +
+  EXPECT_EQ(kFile.error_of(test::replace(t, "width: 1920", "width: 16000")),
+            "motion.yaml:" + std::to_string(kFile.line_of("width: 1920")) +
                 ": key 'input.width': expected width x height <= 6912000 (the mask must fit an "
                 "Image)");
 }
