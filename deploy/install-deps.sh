@@ -3,7 +3,7 @@
 set -euo pipefail
 
 PACKAGES=(
-  build-essential cmake ninja-build pkg-config git ca-certificates
+  build-essential cmake ninja-build pkg-config git ca-certificates ccache
   clang clang-format clang-tidy libclang-rt-14-dev python3
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev

@@ -65,8 +65,8 @@ calibration_stage() {
     -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $sim/events.raw|" \
     -e "s|speed: 1.0|speed: 0.25|" -e "s|wait_for_subscribers_s: 5.0|wait_for_subscribers_s: 30|" \
     -e "s|start_at_unix_s: 0 |start_at_unix_s: $start_at |" -e "s|name: event_driver |name: event_driver_sim |"
-  config_as calibration_service calibration \
-    -e "s|config: calibration.yaml|config: $ROOT/deploy/config/calibration.yaml|" \
+  config calibration \
+    -e "s|config: calibration_algorithm.yaml|config: $ROOT/deploy/config/calibration_algorithm.yaml|" \
     -e "s|result_path: \"\"|result_path: $result|"
   config_as event_frames event_frames_aligned -e "s|name: event_frames|name: event_frames_aligned|" \
     -e "/^alignment:/,/^output:/{s|  enabled: false|  enabled: true|;s|rgb_width: 1920|rgb_width: 960|;s|rgb_height: 1200|rgb_height: 600|}" \

@@ -1,9 +1,21 @@
-# Services: thin adapters (YAML -> Params -> algorithm -> topic). Algorithms live in common/.
+# Services: thin adapters (YAML -> Params -> a unit-tested core -> topic). Algorithms live in
+# common/; the IDL types are read and written only in wire/.
+
+# @brief evfuse_wire: the one home of IDL <-> domain conversions and sequence tracking.
+add_library(evfuse_wire wire/src/header.cpp wire/src/event_packet.cpp wire/src/image.cpp
+            wire/src/extrinsic.cpp wire/src/detections.cpp wire/src/health.cpp
+            wire/src/sequence.cpp)
+target_include_directories(evfuse_wire PUBLIC wire/include)
+target_link_libraries(evfuse_wire PUBLIC evfuse_core evfuse_geometry evfuse_events evfuse_msgs opencv_core
+                      PRIVATE opencv_imgproc)
+evfuse_warnings(evfuse_wire)
+
 add_library(evfuse_service_runtime runtime/src/args.cpp runtime/src/stop.cpp runtime/src/health.cpp
-            runtime/src/health_msg.cpp runtime/src/runtime.cpp)
+            runtime/src/report.cpp runtime/src/runtime.cpp)
 target_include_directories(evfuse_service_runtime PUBLIC runtime/include)
-target_link_libraries(evfuse_service_runtime PUBLIC evfuse_config evfuse_dds spdlog::spdlog
-                      CLI11::CLI11 PRIVATE PkgConfig::SYSTEMD)
+target_link_libraries(evfuse_service_runtime PUBLIC evfuse_config evfuse_dds evfuse_wire
+                      spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json
+                      PRIVATE PkgConfig::SYSTEMD)
 target_compile_definitions(evfuse_service_runtime PRIVATE EVFUSE_VERSION="${PROJECT_VERSION}")
 evfuse_warnings(evfuse_service_runtime)
 

@@ -10,10 +10,11 @@ evfuse_add_common_library(evfuse_events
   src/alignment.cpp
   src/packetizer.cpp
   src/filter_chain.cpp
+  src/config.cpp
   src/time_guard.cpp)
 target_link_libraries(evfuse_events
   PUBLIC evfuse_core evfuse_config opencv_core
-  PRIVATE opencv_imgproc opencv_calib3d)
+  PRIVATE evfuse_geometry opencv_imgproc opencv_calib3d)
 target_include_directories(evfuse_events SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 
 if(EVFUSE_BUILD_TESTS)

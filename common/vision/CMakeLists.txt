@@ -5,7 +5,7 @@ evfuse_add_common_library(evfuse_vision
   src/knn_refinement.cpp
   src/camera_motion.cpp
   src/motion_pipeline.cpp
-  src/motion_config.cpp
+  src/config.cpp
   src/intrinsics.cpp
   src/undistorter.cpp
   src/bayer.cpp

@@ -1,6 +1,6 @@
 #pragma once
 /// @file
-/// @brief calibration service configuration (deploy/config/calibration_service.yaml; the
+/// @brief calibration service configuration (deploy/config/calibration.yaml; the
 /// algorithm's `calibration:` map is read from the file named by `algorithm.config`).
 
 #include <cstdint>

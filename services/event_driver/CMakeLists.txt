@@ -1,4 +1,4 @@
-evfuse_add_service(event_driver SOURCES main.cpp application.cpp params.cpp conversion.cpp
+evfuse_add_service(event_driver SOURCES main.cpp application.cpp params.cpp
                    LIBS evfuse_io evfuse_events)
 find_package(MetavisionHAL QUIET)
 if(MetavisionHAL_FOUND)

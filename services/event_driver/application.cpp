@@ -2,7 +2,6 @@
 
 #include <thread>
 
-#include "conversion.hpp"
 #include "evfuse/core/replay_clock.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/events/anti_flicker_filter.hpp"
@@ -10,14 +9,16 @@
 #include "evfuse/events/time_guard.hpp"
 #include "evfuse/io/event_source.hpp"
 #include "evfuse/service/runtime.hpp"
+#include "evfuse/wire/event_packet.hpp"
+#include "evfuse/wire/topics.hpp"
 #include "params.hpp"
 
 namespace evfuse::event_driver {
 
 namespace {
 
-using EventPub = dds::Publisher<msg::EventPacketPubSubType>;
-using TriggerPub = dds::Publisher<msg::TriggerPacketPubSubType>;
+using EventPub = dds::Publisher<wire::EventPacketTopic>;
+using TriggerPub = dds::Publisher<wire::TriggerPacketTopic>;
 
 class Driver {
  public:
@@ -49,7 +50,7 @@ class Driver {
       auto r = source_->next(decoded_, triggers_);
       if (!r) {
         rt_.log().error("{}", r.error().message);
-        return 4;
+        return service::kExitSourceFailed;
       }
       more = r.value();
       report_errors();
@@ -61,7 +62,7 @@ class Driver {
         "events dropped, {} events with corrupt time dropped, {} clamped",
         published_events_, packet_seq_, trigger_count_, source_->errors(), dropped_total_,
         guard_.dropped(), guard_.stats().clamped);
-    return 0;
+    return service::kExitOk;
   }
 
  private:
@@ -128,8 +129,9 @@ class Driver {
       return;
     }
     const Timestamp now = CommonClock::now();
-    to_msg(s, source_->geometry(), {clock_.stamp(s.t_begin, now), packet_seq_, p_.source.sensor_id},
-           dropped_since_last_, **loan);
+    wire::to_msg(s, source_->geometry(),
+                 {clock_.stamp(s.t_begin, now), packet_seq_, p_.source.sensor_id},
+                 dropped_since_last_, **loan);
     if (!events_pub_.publish(std::move(*loan))) return;
     ++packet_seq_;
     dropped_since_last_ = 0;
@@ -141,11 +143,11 @@ class Driver {
   void send_triggers() {
     std::span<const TriggerEvent> rest = triggers_;
     while (!rest.empty()) {
-      msg::TriggerPacket m;
       const Timestamp now = CommonClock::now();
-      const std::size_t n =
-          to_msg(rest, {clock_.stamp(rest.front().t, now), trigger_seq_++, p_.source.sensor_id}, m);
-      triggers_pub_.write(m);
+      const std::size_t n = wire::to_msg(
+          rest, {clock_.stamp(rest.front().t, now), trigger_seq_++, p_.source.sensor_id},
+          trigger_sample_);
+      triggers_pub_.write(trigger_sample_);
       trigger_count_ += n;
       rest = rest.subspan(n);
     }
@@ -162,6 +164,7 @@ class Driver {
   std::optional<events::AntiFlickerFilter> anti_flicker_;
   std::vector<Event> decoded_, ordered_, filtered_;
   std::vector<TriggerEvent> triggers_;
+  wire::TriggerPacketTopic::type trigger_sample_;
   std::uint64_t packet_seq_ = 0, trigger_seq_ = 0, trigger_count_ = 0;
   std::uint64_t published_events_ = 0, dropped_total_ = 0, errors_seen_ = 0;
   std::uint64_t guard_dropped_seen_ = 0;
@@ -173,13 +176,13 @@ int start(const Params& p, service::Runtime& rt) {
       {p.source.path, p.source.format, p.source.geometry, p.source.loop, p.source.chunk_bytes});
   if (!source) {
     rt.log().error("{}", source.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   auto events = EventPub::create(rt.participant(), p.output.events_topic, "events_writer");
   auto triggers = TriggerPub::create(rt.participant(), p.output.triggers_topic, "triggers_writer");
   if (!events || !triggers) {
     rt.log().error("{}", events ? triggers.error().message : events.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   return Driver(p, rt, std::move(source.value()), std::move(events.value()),
                 std::move(triggers.value()))

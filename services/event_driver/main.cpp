@@ -1,12 +1,8 @@
 #include "application.hpp"
 
 int main(int argc, char** argv) {
-  int exit_code = 0;
-  const auto args = evfuse::service::parse_args(
+  return evfuse::service::service_main(
       argc, argv,
       {"event_driver", "Event camera driver: replays recordings and publishes evfuse/events/*"},
-      exit_code);
-  if (!args) return exit_code;
-  evfuse::service::StopSignal stop;
-  return evfuse::event_driver::run(*args, stop);
+      evfuse::event_driver::run);
 }

@@ -1,6 +1,6 @@
 #include "params.hpp"
 
-#include "evfuse/events/filter_chain.hpp"
+#include "evfuse/events/config.hpp"
 
 namespace evfuse::event_driver {
 

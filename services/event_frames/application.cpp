@@ -1,57 +1,33 @@
 #include "application.hpp"
 
-#include <fstream>
+#include <fmt/format.h>
 
-#include <nlohmann/json.hpp>
-
-#include "conversion.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
-#include "evfuse/msg/ExtrinsicPubSubTypes.h"
+#include "evfuse/service/report.hpp"
 #include "evfuse/service/runtime.hpp"
+#include "evfuse/wire/event_packet.hpp"
+#include "evfuse/wire/extrinsic.hpp"
+#include "evfuse/wire/image.hpp"
+#include "evfuse/wire/sequence.hpp"
+#include "evfuse/wire/topics.hpp"
+#include "frame_builder.hpp"
 #include "params.hpp"
 
 namespace evfuse::event_frames {
 
 namespace {
 
-using PacketSub = dds::Subscriber<msg::EventPacketPubSubType>;
-using ImageSub = dds::Subscriber<msg::ImagePubSubType>;
-using CalibSub = dds::Subscriber<msg::ExtrinsicCalibrationPubSubType>;
-using ImagePub = dds::Publisher<msg::ImagePubSubType>;
-
-/// @brief Sensor time <-> common clock, from the newest packet header.
-struct TimeMap {
-  std::int64_t stamp_ns = 0;
-  std::int64_t t_us = 0;
-  bool valid = false;
-  Timestamp to_common(Microseconds t) const {
-    return from_wire_ns(static_cast<std::uint64_t>(stamp_ns + (t.count() - t_us) * 1000));
-  }
-  Microseconds to_sensor(std::uint64_t ns) const {
-    return Microseconds(t_us + (static_cast<std::int64_t>(ns) - stamp_ns) / 1000);
-  }
-};
-
-struct Counters {
-  std::uint64_t events = 0, kept = 0, packets = 0, malformed = 0, gaps = 0, frames = 0;
-};
+using PacketSub = dds::Subscriber<wire::EventPacketTopic>;
+using ImageSub = dds::Subscriber<wire::ImageTopic>;
+using CalibSub = dds::Subscriber<wire::ExtrinsicTopic>;
+using ImagePub = dds::Publisher<wire::ImageTopic>;
 
 class Frames {
  public:
   Frames(const Params& p, service::Runtime& rt, PacketSub packets, ImagePub frames)
-      : p_(p),
-        rt_(rt),
-        packets_(std::move(packets)),
-        frames_pub_(std::move(frames)),
-        chain_(p.filters),
-        accumulator_(p.accumulation) {
-    if (p.alignment) aligner_.emplace(*p.alignment);
-    // Room for (retention + window) at the sensor's peak rate of 30 Mev/s.
-    const auto span = p.accumulation.retention + p.accumulation.window;
-    accumulator_.prefault(static_cast<std::size_t>(span.count()) * 30);
-    decoded_.reserve(EVFUSE_EVENT_PACKET_CAPACITY);
-    filtered_.reserve(EVFUSE_EVENT_PACKET_CAPACITY);
+      : p_(p), rt_(rt), packets_(std::move(packets)), frames_pub_(std::move(frames)), builder_(p) {
+    decoded_.reserve(wire::kEventPacketCapacity);
   }
 
   Status connect_optional_inputs() {
@@ -70,17 +46,25 @@ class Frames {
   }
 
   int run() {
+    inputs_.emplace();
+    packets_in_ = inputs_->attach(packets_);
+    if (rgb_) rgb_in_ = inputs_->attach(*rgb_);
+    if (calib_) calib_in_ = inputs_->attach(*calib_);
+    const auto wake = rt_.watch(*inputs_);
     rt_.ready();
     while (!rt_.stop_requested()) {
       rt_.heartbeat();
-      if (packets_.wait(std::chrono::milliseconds(50))) take_packets();
-      if (rgb_) take_rgb_stamps();
-      if (calib_) take_calibration();
+      const dds::Ready ready = rt_.wait(*inputs_, std::chrono::milliseconds(100));
+      if (ready.has(packets_in_)) take_packets();
+      if (rgb_ && ready.has(rgb_in_)) take_rgb_stamps();
+      if (calib_ && ready.has(calib_in_)) take_calibration();
     }
+    inputs_.reset();
     write_report();
+    const BuilderCounts& c = builder_.counts();
     rt_.log().info("received {} events in {} packets ({} kept by the filters), {} frames sent",
-                   c_.events, c_.packets, c_.kept, c_.frames);
-    return 0;
+                   c.events, accepted_, c.kept, published_);
+    return service::kExitOk;
   }
 
  private:
@@ -89,104 +73,86 @@ class Frames {
   void take_packets() {
     for (int n = 0; n < 16; ++n) {
       decoded_.clear();
-      Microseconds t_end{};
-      std::uint64_t seq = 0;
-      bool ok = false;
+      std::optional<wire::PacketInfo> info;
       {
         auto batch = packets_.take(1);
         if (batch->empty()) break;
-        const msg::EventPacket& m = (*batch)[0];
-        ok =
-            from_msg(m, decoded_) && m.width() == p_.sensor.width && m.height() == p_.sensor.height;
-        seq = m.header().seq();
-        map_ = {static_cast<std::int64_t>(m.header().stamp_ns()), m.t_begin_us(), true};
-        t_end = Microseconds(m.t_end_us());
+        info = wire::from_msg((*batch)[0], decoded_);
         if (!batch->still_valid(0)) continue;  // overwritten while copied: counted by the reader
       }
-      accept(ok, seq, t_end);
+      accept(info);
     }
     rt_.health().set_overwritten(packets_.stats().overwritten);
   }
 
-  void accept(bool ok, std::uint64_t seq, Microseconds t_end) {
-    if (!ok) {
-      ++c_.malformed;
+  void accept(const std::optional<wire::PacketInfo>& info) {
+    if (!info || info->geometry != p_.sensor) {
+      ++malformed_;
       rt_.health().add_errors();
       return;
     }
-    if (have_seq_ && seq != next_seq_) {
-      c_.gaps += seq - next_seq_;
-      rt_.health().add_drops(seq - next_seq_);
+    const wire::SequenceResult s = sequence_.process(info->meta.seq);
+    rt_.health().add_drops(s.missing);
+    if (s.step == wire::SequenceStep::kRestart) {
+      rt_.log().warn("event packet sequence restarted at {} (the driver restarted)",
+                     info->meta.seq);
     }
-    have_seq_ = true;
-    next_seq_ = seq + 1;
-    ++c_.packets;
-    c_.events += decoded_.size();
+    ++accepted_;
     rt_.health().add_processed(decoded_.size());
-    process(t_end);
+    builder_.process(info->meta.stamp, info->t_begin, info->t_end, decoded_,
+                     [this](const BuiltFrame& f) { publish(f); });
+    rt_.health().set_detail(fmt::format("packets={} gaps={} missing={} restarts={} frames={}",
+                                        accepted_, sequence_.gaps(), sequence_.missing(),
+                                        sequence_.restarts(), published_));
   }
 
-  void process(Microseconds t_end) {
-    filtered_.clear();
-    c_.kept += chain_.process(decoded_, filtered_);
-    ready_.clear();
-    accumulator_.push(filtered_, ready_);
-    accumulator_.flush(t_end, ready_);
-    for (const auto& f : ready_) publish(f);
-  }
-
-  void publish(const events::Frame& f) {
-    const cv::Mat* image = &f.image;
-    if (aligner_) {
-      aligner_->warp(f.image, aligned_);
-      image = &aligned_;
-    }
+  void publish(const BuiltFrame& f) {
     auto loan = frames_pub_.loan();
     if (!loan) {
       rt_.health().add_drops();
       return;
     }
-    const Timestamp stamp = map_.to_common(f.t);
-    to_msg(*image, f.t, stamp, c_.frames, p_.output.sensor_id, p_.accumulation.signed_polarity,
-           **loan);
+    wire::to_msg(f.image, {{f.stamp, published_, p_.output.sensor_id}, f.t, 0}, **loan);
     if (frames_pub_.publish(std::move(*loan))) {
-      ++c_.frames;
-      rt_.health().record_latency(CommonClock::now() - stamp);
+      ++published_;
+      rt_.health().record_latency(CommonClock::now() - f.stamp);
     }
   }
 
   void take_rgb_stamps() {
     auto batch = rgb_->take(16);
     for (std::size_t i = 0; i < batch->size(); ++i) {
-      const std::uint64_t ns = (*batch)[i].header().stamp_ns();
-      if (batch->still_valid(i) && map_.valid) accumulator_.request(map_.to_sensor(ns));
+      const Timestamp stamp = wire::meta_of((*batch)[i]).meta.stamp;
+      if (batch->still_valid(i)) builder_.request(stamp);
     }
   }
 
   void take_calibration() {
     auto batch = calib_->take(4);
     for (std::size_t i = 0; i < batch->size(); ++i) {
-      if (!aligner_) continue;
-      auto params = aligner_->params();
-      for (int k = 0; k < 9; ++k) params.transform.val[k] = (*batch)[i].transform()[k];
-      if (!params.validate().empty()) {
-        rt_.log().warn("ignored an extrinsic calibration that is not invertible");
+      const wire::Extrinsic e = wire::from_msg((*batch)[i]);
+      if (Status s = builder_.set_transform(e.transform); !s) {
+        rt_.log().warn("ignored an extrinsic calibration: {}", s.error().message);
         continue;
       }
-      aligner_.emplace(params);
-      rt_.log().info("extrinsic calibration updated (error {:.2f} px)",
-                     (*batch)[i].reprojection_error_px());
+      rt_.log().info("extrinsic calibration updated (error {:.2f} px)", e.reprojection_error_px);
     }
   }
 
-  void write_report() const {
-    if (p_.output.report_path.empty()) return;
-    nlohmann::json j = {
-        {"events_received", c_.events}, {"events_kept", c_.kept},
-        {"packets", c_.packets},        {"malformed_packets", c_.malformed},
-        {"sequence_gaps", c_.gaps},     {"overwritten", packets_.stats().overwritten},
-        {"frames_published", c_.frames}};
-    std::ofstream(p_.output.report_path) << j.dump(2) << "\n";
+  void write_report() {
+    const BuilderCounts& c = builder_.counts();
+    const nlohmann::json j = {{"events_received", c.events},
+                              {"events_kept", c.kept},
+                              {"packets", accepted_},
+                              {"malformed_packets", malformed_},
+                              {"sequence_gaps", sequence_.missing()},
+                              {"sequence_restarts", sequence_.restarts()},
+                              {"overwritten", packets_.stats().overwritten},
+                              {"frames_published", published_}};
+    if (Status s = service::write_report(p_.output.report_path, j); !s) {
+      rt_.health().add_errors();
+      rt_.log().error("{}", s.error().message);
+    }
   }
 
   const Params& p_;
@@ -195,16 +161,12 @@ class Frames {
   ImagePub frames_pub_;
   std::optional<ImageSub> rgb_;
   std::optional<CalibSub> calib_;
-  events::FilterChain chain_;
-  events::Accumulator accumulator_;
-  std::optional<events::EventAligner> aligner_;
-  std::vector<Event> decoded_, filtered_;
-  std::vector<events::Frame> ready_;
-  cv::Mat aligned_;
-  TimeMap map_;
-  Counters c_;
-  bool have_seq_ = false;
-  std::uint64_t next_seq_ = 0;
+  std::optional<dds::WaitSet> inputs_;
+  std::size_t packets_in_ = 0, rgb_in_ = 0, calib_in_ = 0;
+  FrameBuilder builder_;
+  wire::SequenceTracker sequence_;
+  std::vector<Event> decoded_;
+  std::uint64_t accepted_ = 0, malformed_ = 0, published_ = 0;
 };
 
 int start(const Params& p, service::Runtime& rt) {
@@ -212,12 +174,12 @@ int start(const Params& p, service::Runtime& rt) {
   auto frames = ImagePub::create(rt.participant(), p.output.frame_topic, "sensor_writer");
   if (!packets || !frames) {
     rt.log().error("{}", packets ? frames.error().message : packets.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   Frames app(p, rt, std::move(packets.value()), std::move(frames.value()));
   if (Status s = app.connect_optional_inputs(); !s) {
     rt.log().error("{}", s.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   return app.run();
 }

@@ -1,5 +1,7 @@
 #include "params.hpp"
 
+#include "evfuse/events/config.hpp"
+
 namespace evfuse::event_frames {
 
 namespace {
@@ -35,7 +37,7 @@ Params Params::from_yaml(const config::Node& root) {
              in.get<std::string>("calibration_topic")};
   const auto s = root.section("sensor");
   p.sensor = {s.get<std::uint16_t>("width"), s.get<std::uint16_t>("height")};
-  p.filters = events::FilterChainParams::from_yaml(root.section("filters"), p.sensor);
+  p.filters = events::filter_chain_from_yaml(root.section("filters"), p.sensor);
   p.accumulation = events::accumulator_from_yaml(root.section("accumulation"), p.sensor);
   p.alignment = alignment_from_yaml(root.section("alignment"), p.sensor);
   const auto out = root.section("output");

@@ -3,17 +3,19 @@
 #include <fstream>
 #include <map>
 
-#include "conversion.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/service/runtime.hpp"
+#include "evfuse/wire/health.hpp"
+#include "evfuse/wire/topics.hpp"
 #include "params.hpp"
+#include "status_json.hpp"
 
 namespace evfuse::health_monitor {
 
 namespace {
 
 struct Entry {
-  ServiceStatus status;
+  wire::HealthReport status;
   std::chrono::steady_clock::time_point seen;
   bool stale = false;
 };
@@ -23,17 +25,17 @@ class Monitor {
   Monitor(const Params& p, service::Runtime& rt) : p_(p), rt_(rt) {}
 
   int run() {
-    auto sub = dds::Subscriber<msg::ServiceHealthPubSubType>::create(
-        rt_.participant(), "evfuse/health", "health_reader");
+    auto sub = dds::Subscriber<wire::HealthTopic>::create(rt_.participant(), "evfuse/health",
+                                                          "health_reader");
     if (!sub) {
       rt_.log().error("{}", sub.error().message);
-      return 3;
+      return service::kExitStartup;
     }
     if (!p_.monitor.json_lines.empty()) {
       out_.open(p_.monitor.json_lines, std::ios::app);
       if (!out_) {
         rt_.log().error("{}: cannot open for appending", p_.monitor.json_lines.string());
-        return 3;
+        return service::kExitStartup;
       }
     }
     rt_.ready();
@@ -47,16 +49,16 @@ class Monitor {
       }
     }
     report();
-    return 0;
+    return service::kExitOk;
   }
 
  private:
   template <class Batch>
   void consume(Batch& batch) {
     for (std::size_t i = 0; i < batch.size(); ++i) {
-      ServiceStatus s = from_msg(batch[i]);
+      wire::HealthReport s = wire::from_msg(batch[i]);
       rt_.health().add_processed();
-      rt_.health().record_latency(CommonClock::now() - s.stamp);
+      rt_.health().record_latency(CommonClock::now() - s.meta.stamp);
       if (out_.is_open()) out_ << to_json(s).dump() << '\n' << std::flush;
       auto& e = services_[s.service];
       if (e.stale) rt_.log().info("{} is back", s.service);

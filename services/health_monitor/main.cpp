@@ -1,12 +1,8 @@
 #include "application.hpp"
 
 int main(int argc, char** argv) {
-  int exit_code = 0;
-  const auto args = evfuse::service::parse_args(
+  return evfuse::service::service_main(
       argc, argv,
       {"health_monitor", "Watches evfuse/health: status table, stale services, JSON-lines log"},
-      exit_code);
-  if (!args) return exit_code;
-  evfuse::service::StopSignal stop;
-  return evfuse::health_monitor::run(*args, stop);
+      evfuse::health_monitor::run);
 }

@@ -1,24 +1,34 @@
 #include "application.hpp"
 
 #include <array>
-#include <fstream>
 #include <optional>
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 
-#include "conversion.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
+#include "evfuse/service/report.hpp"
 #include "evfuse/service/runtime.hpp"
+#include "evfuse/vision/motion.hpp"
+#include "evfuse/wire/image.hpp"
+#include "evfuse/wire/sequence.hpp"
+#include "evfuse/wire/topics.hpp"
 #include "params.hpp"
 
 namespace evfuse::motion {
 
 namespace {
 
-using ImageSub = dds::Subscriber<msg::ImagePubSubType>;
-using ImagePub = dds::Publisher<msg::ImagePubSubType>;
+using ImageSub = dds::Subscriber<wire::ImageTopic>;
+using ImagePub = dds::Publisher<wire::ImageTopic>;
+using wire::ImageCheck;
+
+/// @brief What a mask inherits from its source image, so consumers can pair the two.
+struct ImageOrigin {
+  Timestamp stamp{};
+  std::uint32_t source_frame_id = 0;
+};
 
 /// @brief A publisher with its own header sequence counter.
 struct MaskOutput {
@@ -27,23 +37,21 @@ struct MaskOutput {
 };
 
 struct Counters {
-  std::uint64_t frames_in = 0, masks_out = 0, difference_out = 0, warmup = 0, gaps = 0,
-                restarts = 0, skipped = 0, loan_failures = 0, compensated = 0;
+  std::uint64_t frames_in = 0, masks_out = 0, difference_out = 0, warmup = 0, skipped = 0,
+                loan_failures = 0, compensated = 0;
   std::array<std::uint64_t, 4> checks{};  // indexed by ImageCheck
   double moving_sum = 0, difference_sum = 0;
   std::uint64_t ready = 0;
 };
 
-const char* describe(ImageCheck c) {
+const char* reject_reason(ImageCheck c) {
   switch (c) {
     case ImageCheck::kBadEncoding:
       return "encoding is not MONO8 or BGR8";
     case ImageCheck::kBadSize:
       return "size differs from input.width x input.height";
-    case ImageCheck::kMalformed:
-      return "step/data_size inconsistent with the size";
     default:
-      return "ok";
+      return wire::describe(c);
   }
 }
 
@@ -69,8 +77,9 @@ class Motion {
     write_report();
     rt_.log().info(
         "{} images received, {} masks published, {} rejected, {} skipped (stale), {} missing",
-        c_.frames_in, c_.masks_out, c_.frames_in - c_.skipped - c_.checks[0], c_.skipped, c_.gaps);
-    return 0;
+        c_.frames_in, c_.masks_out, c_.frames_in - c_.skipped - c_.checks[0], c_.skipped,
+        sequence_.missing());
+    return service::kExitOk;
   }
 
  private:
@@ -87,13 +96,13 @@ class Motion {
         if (batch->empty()) break;
         const std::size_t last = batch->size() - 1;
         for (std::size_t i = 0; i < last; ++i) {
-          const std::uint64_t skipped_seq = (*batch)[i].header().seq();
+          const std::uint64_t skipped_seq = wire::meta_of((*batch)[i]).meta.seq;
           if (batch->still_valid(i)) skip(skipped_seq);
         }
-        const msg::Image& m = (*batch)[last];
-        seq = m.header().seq();
-        origin = {from_wire_ns(m.header().stamp_ns()), m.source_frame_id()};
-        check = from_msg(m, size_, gray_);
+        const wire::ImageMeta meta = wire::meta_of((*batch)[last]);
+        seq = meta.meta.seq;
+        origin = {meta.meta.stamp, meta.source_frame_id};
+        check = wire::gray_from_msg((*batch)[last], size_, gray_);
         if (!batch->still_valid(last)) continue;
       }
       accept(check, seq, origin);
@@ -109,17 +118,12 @@ class Motion {
   }
 
   void track_sequence(std::uint64_t seq) {
-    if (have_seq_ && seq > next_seq_) {
-      c_.gaps += seq - next_seq_;
-      rt_.health().add_drops(seq - next_seq_);
-    } else if (have_seq_ && seq < next_seq_) {
-      ++c_.restarts;  // the image writer restarted: the history belongs to another stream
-      pipeline_.reset();
-      rt_.log().info("image sequence restarted ({} after {}): motion history reset", seq,
-                     next_seq_ - 1);
+    const wire::SequenceResult r = sequence_.process(seq);
+    rt_.health().add_drops(r.missing);
+    if (r.step == wire::SequenceStep::kRestart) {
+      pipeline_.reset();  // the image writer restarted: the history belongs to another stream
+      rt_.log().info("image sequence restarted at {}: motion history reset", seq);
     }
-    have_seq_ = true;
-    next_seq_ = seq + 1;
   }
 
   void accept(ImageCheck check, std::uint64_t seq, const ImageOrigin& origin) {
@@ -128,7 +132,7 @@ class Motion {
     const auto k = static_cast<std::size_t>(check);
     if (++c_.checks[k] == 1 && check != ImageCheck::kOk) {
       rt_.log().warn("rejected image seq {}: {} (further ones are only counted)", seq,
-                     describe(check));
+                     reject_reason(check));
     }
     if (check != ImageCheck::kOk) {
       rt_.health().add_errors();
@@ -162,14 +166,16 @@ class Motion {
       rt_.health().add_drops();
       return false;
     }
-    to_msg(mask, origin, out.seq, p_.output.sensor_id, **loan);
+    wire::to_msg(
+        mask,
+        {{origin.stamp, out.seq, p_.output.sensor_id}, Microseconds(0), origin.source_frame_id},
+        **loan);
     if (!out.pub.publish(std::move(*loan))) return false;
     ++out.seq;
     return true;
   }
 
-  void write_report() const {
-    if (p_.output.report_path.empty()) return;
+  void write_report() {
     const auto mean = [this](double sum) {
       return c_.ready == 0 ? 0.0 : sum / static_cast<double>(c_.ready);
     };
@@ -178,8 +184,8 @@ class Motion {
         {"masks_out", c_.masks_out},
         {"difference_masks_out", c_.difference_out},
         {"warmup_masks", c_.warmup},
-        {"sequence_gaps", c_.gaps},
-        {"sequence_restarts", c_.restarts},
+        {"sequence_gaps", sequence_.missing()},
+        {"sequence_restarts", sequence_.restarts()},
         {"skipped_stale", c_.skipped},
         {"overwritten", images_.stats().overwritten},
         {"rejected_encoding", c_.checks[static_cast<std::size_t>(ImageCheck::kBadEncoding)]},
@@ -189,7 +195,10 @@ class Motion {
         {"stabilised_frames", c_.compensated},
         {"mean_moving_fraction", mean(c_.moving_sum)},
         {"mean_difference_fraction", mean(c_.difference_sum)}};
-    std::ofstream(p_.output.report_path) << j.dump(2) << "\n";
+    if (Status s = service::write_report(p_.output.report_path, j); !s) {
+      rt_.health().add_errors();
+      rt_.log().error("{}", s.error().message);
+    }
   }
 
   const Params& p_;
@@ -201,8 +210,7 @@ class Motion {
   cv::Size size_;
   cv::Mat gray_;
   Counters c_;
-  bool have_seq_ = false;
-  std::uint64_t next_seq_ = 0;
+  wire::SequenceTracker sequence_;
 };
 
 int start(const Params& p, service::Runtime& rt) {
@@ -211,14 +219,14 @@ int start(const Params& p, service::Runtime& rt) {
   auto masks = ImagePub::create(rt.participant(), p.output.mask_topic, "sensor_writer");
   if (!images || !masks) {
     rt.log().error("{}", images ? masks.error().message : images.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   std::optional<ImagePub> difference;
   if (!p.output.difference_topic.empty()) {
     auto d = ImagePub::create(rt.participant(), p.output.difference_topic, "sensor_writer");
     if (!d) {
       rt.log().error("{}", d.error().message);
-      return 3;
+      return service::kExitStartup;
     }
     difference.emplace(std::move(d.value()));
   }

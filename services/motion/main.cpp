@@ -1,12 +1,8 @@
 #include "application.hpp"
 
 int main(int argc, char** argv) {
-  int exit_code = 0;
-  const auto args = evfuse::service::parse_args(
+  return evfuse::service::service_main(
       argc, argv,
       {"motion", "Motion masks of RGB frames (frame difference, KNN, camera-shake rejection)"},
-      exit_code);
-  if (!args) return exit_code;
-  evfuse::service::StopSignal stop;
-  return evfuse::motion::run(*args, stop);
+      evfuse::motion::run);
 }

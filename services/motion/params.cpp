@@ -1,7 +1,7 @@
 #include "params.hpp"
 
-#include "evfuse/msg/ImagePubSubTypes.h"
-#include "evfuse/vision/motion_config.hpp"
+#include "evfuse/vision/config.hpp"
+#include "evfuse/wire/topics.hpp"
 
 namespace evfuse::motion {
 
@@ -31,9 +31,9 @@ config::Issues Params::validate() const {
   if (input.image_topic.empty()) issues.push_back({"input.image_topic", "expected a topic"});
   config::require_range(issues, "input.width", input.width, 1, 16384);
   config::require_range(issues, "input.height", input.height, 1, 16384);
-  if (static_cast<double>(input.width) * input.height > EVFUSE_IMAGE_MAX_BYTES) {
+  if (static_cast<double>(input.width) * input.height > static_cast<double>(wire::kImageMaxBytes)) {
     issues.push_back(
-        {"input.width", "expected width x height <= " + std::to_string(EVFUSE_IMAGE_MAX_BYTES) +
+        {"input.width", "expected width x height <= " + std::to_string(wire::kImageMaxBytes) +
                             " (the mask must fit an Image)"});
   }
   config::require_range(issues, "processing.opencv_threads", processing.opencv_threads, 0, 64);

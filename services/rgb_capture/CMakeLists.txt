@@ -16,5 +16,5 @@ target_include_directories(evfuse_rgb_camera PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(evfuse_rgb_camera PUBLIC evfuse_vision evfuse_core PkgConfig::ARAVIS)
 evfuse_warnings(evfuse_rgb_camera)
 
-evfuse_add_service(rgb_capture SOURCES main.cpp application.cpp params.cpp conversion.cpp
+evfuse_add_service(rgb_capture SOURCES main.cpp application.cpp params.cpp
                    LIBS evfuse_rgb_camera evfuse_vision nlohmann_json::nlohmann_json)

@@ -8,21 +8,23 @@
 #include <nlohmann/json.hpp>
 
 #include "camera.hpp"
-#include "conversion.hpp"
 #include "evfuse/core/clock_offset.hpp"
 #include "evfuse/core/frame_id.hpp"
 #include "evfuse/core/replay_clock.hpp"
 #include "evfuse/dds/publisher.hpp"
+#include "evfuse/service/report.hpp"
 #include "evfuse/service/runtime.hpp"
 #include "evfuse/vision/frame_source.hpp"
 #include "evfuse/vision/intrinsics.hpp"
+#include "evfuse/wire/image.hpp"
+#include "evfuse/wire/topics.hpp"
 #include "params.hpp"
 
 namespace evfuse::rgb_capture {
 
 namespace {
 
-using ImagePub = dds::Publisher<msg::ImagePubSubType>;
+using ImagePub = dds::Publisher<wire::ImageTopic>;
 using SteadyClock = std::chrono::steady_clock;
 
 /// Converts raw frames into loaned samples (debayer + optional undistortion) and publishes them.
@@ -41,14 +43,17 @@ class FrameWriter {
     }
     const int channels = vision::output_channels(format);
     const cv::Size size = undistorter_ ? undistorter_->output_size() : raw.size();
-    cv::Mat target = image_target(**loan, size, channels);
+    cv::Mat target = wire::image_target(**loan, size, channels);
     if (undistorter_) {
       vision::to_bgr(raw, format, scratch_);
       undistorter_->process(scratch_, target);
     } else {
       vision::to_bgr(raw, format, target);
     }
-    finish({stamp, published_, p_.output.sensor_id, frame_id}, p_.output.checksum, **loan);
+    wire::finish({{stamp, published_, p_.output.sensor_id},
+                  Microseconds(0),
+                  static_cast<std::uint32_t>(frame_id)},
+                 p_.output.checksum, **loan);
     if (!pub_.publish(std::move(*loan))) {
       rt_.health().add_errors();
       return false;
@@ -98,7 +103,7 @@ class CameraCapture {
     if (!p_.reconnect.wait_at_start) {
       if (Status s = connect(); !s) {
         rt_.log().error("{} (reconnect.on_missing_at_start: error)", s.error().message);
-        return 3;
+        return service::kExitStartup;
       }
     }
     rt_.ready();
@@ -111,7 +116,7 @@ class CameraCapture {
       }
     }
     disconnect();
-    return 0;
+    return service::kExitOk;
   }
 
   nlohmann::json report() const {
@@ -278,7 +283,7 @@ class FileCapture {
     note_skips();
     rt_.log().info("replay ended: {} frames published, {} unreadable skipped", out_.published(),
                    source_->stats().skipped);
-    return 0;
+    return service::kExitOk;
   }
 
   nlohmann::json report() const {
@@ -348,37 +353,38 @@ Result<std::optional<vision::Undistorter>> load_undistorter(const Params& p) {
   return std::optional<vision::Undistorter>(vision::Undistorter(*k));
 }
 
-void write_report(const Params& p, const nlohmann::json& j) {
-  if (p.output.report_path.empty()) return;
-  std::ofstream(p.output.report_path) << j.dump(2) << "\n";
+void write_report(const Params& p, service::Runtime& rt, const nlohmann::json& j) {
+  if (Status s = service::write_report(p.output.report_path, j); !s) {
+    rt.log().error("{}", s.error().message);
+  }
 }
 
 int start(const Params& p, service::Runtime& rt) {
   auto pub = ImagePub::create(rt.participant(), p.output.topic, "sensor_writer");
   if (!pub) {
     rt.log().error("{}", pub.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   auto undistorter = load_undistorter(p);
   if (!undistorter) {
     rt.log().error("{}", undistorter.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   FrameWriter out(p, rt, std::move(pub.value()), std::move(undistorter.value()));
   if (p.source == "aravis") {
     CameraCapture capture(p, rt, out);
     const int code = capture.run();
-    write_report(p, capture.report());
+    write_report(p, rt, capture.report());
     return code;
   }
   auto source = vision::open_frame_source({p.files.path, p.files.timestamps_csv, p.files.fps});
   if (!source) {
     rt.log().error("{}", source.error().message);
-    return 3;
+    return service::kExitStartup;
   }
   FileCapture capture(p, rt, out, std::move(source.value()));
   const int code = capture.run();
-  write_report(p, capture.report());
+  write_report(p, rt, capture.report());
   return code;
 }
 

@@ -14,9 +14,9 @@
 #include "evfuse/core/time.hpp"
 #include "params.hpp"
 
-typedef struct _ArvCamera ArvCamera;  // NOLINT(modernize-use-using)
-typedef struct _ArvStream ArvStream;  // NOLINT(modernize-use-using)
-typedef struct _ArvBuffer ArvBuffer;  // NOLINT(modernize-use-using)
+typedef struct _ArvCamera ArvCamera;  // NOLINT(modernize-use-using,bugprone-reserved-identifier)
+typedef struct _ArvStream ArvStream;  // NOLINT(modernize-use-using,bugprone-reserved-identifier)
+typedef struct _ArvBuffer ArvBuffer;  // NOLINT(modernize-use-using,bugprone-reserved-identifier)
 
 namespace evfuse::rgb_capture {
 

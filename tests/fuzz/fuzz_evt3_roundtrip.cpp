@@ -6,7 +6,7 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/io/decoder.hpp"
+#include "evfuse/io/evt3_decoder.hpp"
 #include "evfuse/io/evt3_encoder.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

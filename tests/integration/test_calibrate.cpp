@@ -34,7 +34,7 @@ TEST(Calibrate, SimulateCalibrateEvaluate) {
   const auto out = (tmp.path / "calib.yaml").string();
   const auto cfg = tmp.write("half.yaml", [] {
     // The default file with DBSCAN radii halved for the half-size images.
-    std::string text = read_text(kConfigDir + "/calibration.yaml");
+    std::string text = read_text(kConfigDir + "/calibration_algorithm.yaml");
     const auto swap = [&](const std::string& from, const std::string& to) {
       const auto at = text.find(from);
       if (at != std::string::npos) text.replace(at, from.size(), to);

@@ -101,7 +101,7 @@ struct ServiceSetup {
   std::filesystem::path calib_cfg, result = dir.path / "latest_calibration.yaml";
 
   explicit ServiceSetup(const std::map<std::string, std::string>& overrides = {}) {
-    calib_cfg = dir.write("calibration_service.yaml", calibration_config(overrides));
+    calib_cfg = dir.write("calibration.yaml", calibration_config(overrides));
   }
 
   /// The two replays of `sim` with a shared start `lead_ms` from now (recording time 0 at that
@@ -156,10 +156,11 @@ struct ServiceSetup {
   }
 
   std::string calibration_config(const std::map<std::string, std::string>& overrides) const {
-    std::string s = read_text(kConfigDir + "/calibration_service.yaml");
+    std::string s = read_text(kConfigDir + "/calibration.yaml");
     s = replace(s, "../dds/evfuse_profiles.xml", kProfiles);
     s = replace(s, "name: calibration ", "name: " + name + " ");
-    s = replace(s, "config: calibration.yaml", "config: " + kConfigDir + "/calibration.yaml");
+    s = replace(s, "config: calibration_algorithm.yaml",
+                "config: " + kConfigDir + "/calibration_algorithm.yaml");
     s = replace(s, "rgb_topic: evfuse/rgb/image", "rgb_topic: " + rgb_topic);
     s = replace(s, "events_topic: evfuse/events/packets", "events_topic: " + events_topic);
     s = replace(s, "period_s: 2.0", "period_s: 1.0");

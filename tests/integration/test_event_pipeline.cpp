@@ -13,6 +13,7 @@
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/events/alignment.hpp"
+#include "evfuse/events/config.hpp"
 #include "evfuse/events/filter_chain.hpp"
 #include "evfuse/io/reader.hpp"
 #include "evfuse/msg/ExtrinsicPubSubTypes.h"
@@ -87,8 +88,7 @@ Offline offline_frames(const std::string& recording, const PipelineSetup& s, Sen
   events::TimeGuard guard(events::time_guard_from_yaml(driver_doc->root().section("time_guard")));
   auto doc = config::Document::open(frames_cfg);
   EXPECT_TRUE(doc.ok());
-  events::FilterChain chain(
-      events::FilterChainParams::from_yaml(doc->root().section("filters"), sensor));
+  events::FilterChain chain(events::filter_chain_from_yaml(doc->root().section("filters"), sensor));
   events::Accumulator acc(
       events::accumulator_from_yaml(doc->root().section("accumulation"), sensor));
   io::EventFileReader reader;

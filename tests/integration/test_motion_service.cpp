@@ -29,7 +29,7 @@
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/msg/ImagePubSubTypes.h"
-#include "evfuse/vision/motion_config.hpp"
+#include "evfuse/vision/config.hpp"
 #include "helpers.hpp"
 
 namespace evfuse::it {

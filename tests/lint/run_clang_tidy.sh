@@ -5,7 +5,7 @@
 set -u
 build=${1:?build dir with compile_commands.json}
 root="$(cd "$(dirname "$0")/../.." && pwd)"
-files=$(cd "$root" && git ls-files 'common/*.cpp' 'services/*.cpp' 'tools/*.cpp' | grep -v '/fuzz/')
+files=$(cd "$root" && git ls-files 'common/*.cpp' 'transport/*.cpp' 'services/*.cpp' 'tools/*.cpp' | grep -v '/fuzz/')
 out=$(cd "$root" && printf '%s\n' $files | xargs -P "$(nproc)" -n 4 clang-tidy -p "$build" --quiet 2>/dev/null |
       grep -E '^/.*(warning|error):' | grep -v '^/usr/' | sort -u)
 if [ -n "$out" ]; then echo "$out"; echo "$(echo "$out" | wc -l) clang-tidy findings"; exit 1; fi

@@ -19,10 +19,10 @@ double since(std::chrono::steady_clock::time_point t0) {
 }  // namespace
 
 std::filesystem::path default_calibration_config() {
-  if (std::filesystem::exists(EVFUSE_INSTALLED_CONFIG_DIR "/calibration.yaml")) {
-    return EVFUSE_INSTALLED_CONFIG_DIR "/calibration.yaml";
+  if (std::filesystem::exists(EVFUSE_INSTALLED_CONFIG_DIR "/calibration_algorithm.yaml")) {
+    return EVFUSE_INSTALLED_CONFIG_DIR "/calibration_algorithm.yaml";
   }
-  return EVFUSE_SOURCE_CONFIG_DIR "/calibration.yaml";
+  return EVFUSE_SOURCE_CONFIG_DIR "/calibration_algorithm.yaml";
 }
 
 Result<calib::CalibrationParams> load_calibration_params(const CalibrateInputs& in) {
@@ -32,7 +32,7 @@ Result<calib::CalibrationParams> load_calibration_params(const CalibrateInputs& 
   if (!cfg) return cfg.error();
   calib::CalibrationParams p = cfg->params;
   if (!in.model.empty()) {
-    const auto m = calib::parse_model(in.model);
+    const auto m = geometry::parse_transform_model(in.model);
     if (!m) return Error{"--model '" + in.model + "': expected affine or homography"};
     p.model = *m;
   }

@@ -13,8 +13,8 @@
 #include "commands.hpp"
 #include "evfuse/config/document.hpp"
 #include "evfuse/core/stats.hpp"
+#include "evfuse/vision/config.hpp"
 #include "evfuse/vision/motion.hpp"
-#include "evfuse/vision/motion_config.hpp"
 
 namespace evfuse::cli {
 

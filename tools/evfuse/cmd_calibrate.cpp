@@ -35,7 +35,7 @@ void draw_points(cv::Mat& img, const std::vector<cv::Point2f>& pts, const std::v
 
 void draw_transformed(cv::Mat& img, const std::vector<cv::Point2f>& pts, const calib::Mat3& t,
                       const cv::Scalar& c) {
-  for (const auto& p : pts) cv::circle(img, cv::Point2f(calib::apply(t, p)), 2, c, cv::FILLED);
+  for (const auto& p : pts) cv::circle(img, cv::Point2f(geometry::apply(t, p)), 2, c, cv::FILLED);
 }
 
 Status write_debug(const std::filesystem::path& dir, const CalibrateRun& run,
@@ -51,7 +51,7 @@ Status write_debug(const std::filesystem::path& dir, const CalibrateRun& run,
   draw_points(rgb, d.rgb_points, d.clusters.rgb.labels, 2);
   cv::Mat assign = d.rgb.clone() * 0.4;
   for (const auto& cp : d.clusters.pairs) {
-    const cv::Point2d centre = calib::apply(prior, cp.event_centroid);
+    const cv::Point2d centre = geometry::apply(prior, cp.event_centroid);
     cv::circle(assign, centre, 8, {0, 0, 255}, 2);
     cv::circle(assign, cp.rgb_centroid, 8, {0, 255, 0}, 2);
     cv::line(assign, centre, cp.rgb_centroid, {255, 255, 255}, 2);
@@ -90,7 +90,7 @@ nlohmann::json summary(const CalibrateRun& run) {
   const bool ok = r.status == calib::CalibStatus::kOk;
   nlohmann::json j{{"status", calib::to_string(r.status)},
                    {"message", r.message},
-                   {"model", calib::to_string(r.model)},
+                   {"model", geometry::to_string(r.model)},
                    {"pairs_used", r.pairs_used},
                    {"frames_used", r.frames_used},
                    {"frames_seen", r.frames_seen},
@@ -197,7 +197,7 @@ int run(const CalibrateOptions& o) {
   if (o.json) {
     std::cout << j.dump() << std::endl;
   } else if (r.status == calib::CalibStatus::kOk) {
-    std::cout << "calibrated (" << calib::to_string(r.model) << "): reprojection error "
+    std::cout << "calibrated (" << geometry::to_string(r.model) << "): reprojection error "
               << r.reprojection_error_px << " px over " << r.pairs_used << " pairs from "
               << r.frames_used << " frame pairs; photometric "
               << (r.refined ? "accepted" : "not used: " + r.photometric.reason) << "; written to "
@@ -234,7 +234,7 @@ void add_calibrate(CLI::App& app, int& exit_code) {
                   "frames_used, diagnostics")
       ->required();
   cmd->add_option("--config", o->in.config,
-                  "calibration YAML (default: deploy/config/calibration.yaml)");
+                  "calibration YAML (default: deploy/config/calibration_algorithm.yaml)");
   cmd->add_option("--model", o->in.model, "affine | homography (overrides the config)")
       ->check(CLI::IsMember({"affine", "homography"}));
   cmd->add_option("--mode", o->in.mode,

@@ -78,15 +78,15 @@ nlohmann::json summary_json(const SimulateOptions& o, const sim::SimSummary& s) 
 /// Fills the sensor model and the transform shared by both modes; "" or an error message.
 std::string common_settings(const SimulateOptions& o, sim::EventGenerator::Params& sensor,
                             cv::Size& event_size, std::optional<sim::Mat3>& transform,
-                            sim::TransformModel& model) {
+                            geometry::TransformModel& model) {
   if (!parse_size(o.event_size, event_size))
     return "--event-size '" + o.event_size + "': expected WxH, e.g. 640x480";
-  const auto m = sim::parse_transform_model(o.transform_model);
+  const auto m = geometry::parse_transform_model(o.transform_model);
   if (!m) return "--transform-model '" + o.transform_model + "': expected affine or homography";
   model = *m;
   if (!o.transform.empty()) {
-    auto t = sim::parse_transform(o.transform);
-    if (!t) return "--" + t.error().message;
+    auto t = geometry::parse_matrix(o.transform);
+    if (!t) return "--transform: " + t.error().message;
     transform = *t;
   }
   sensor.contrast_on = sensor.contrast_off = o.contrast;

@@ -6,7 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "evfuse/vision/motion_config.hpp"
+#include "evfuse/geometry/config.hpp"
+#include "evfuse/vision/config.hpp"
 
 namespace evfuse::calib {
 
@@ -103,28 +104,11 @@ PhotometricRefiner::Params photometric_from_yaml(const config::Node& n) {
   return p;
 }
 
-Mat3 read_mat3(const config::Node& n, std::string_view key) {
-  const auto v = n.get_list<double>(key);
-  if (v.size() != 9) n.fail(key, "expected 9 numbers, got " + std::to_string(v.size()));
-  Mat3 m;
-  std::copy(v.begin(), v.end(), m.val);
-  return m;
-}
-
-void put_mat(YAML::Emitter& y, const char* key, const Mat3& m) {
-  y << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (double v : m.val) y << v;
-  y << YAML::EndSeq;
-}
-
 }  // namespace
 
 CalibrationParams calibration_from_yaml(const config::Node& n) {
   CalibrationParams p;
-  const auto model = n.get<std::string>("model");
-  const auto m = parse_model(model);
-  if (!m) n.fail("model", "expected one of {affine, homography}, got '" + model + "'");
-  p.model = *m;
+  p.model = geometry::model_from_yaml(n, "model");
   const auto frames = n.section("frames");
   p.first_frame = frames.get<int>("first");
   p.frame_step = frames.get<int>("step");
@@ -135,7 +119,7 @@ CalibrationParams calibration_from_yaml(const config::Node& n) {
     prior.fail("kind", "expected one of {fit, transform}, got '" + kind + "'");
   }
   p.prior_fit = kind == "fit";
-  p.prior = read_mat3(prior, "transform");
+  p.prior = geometry::matrix_from_yaml(prior, "transform");
   p.event_edges = event_edges_from_yaml(n.section("event_edges"));
   p.rgb_edges = rgb_edges_from_yaml(n.section("rgb_edges"));
   const auto stab = n.section("stabilise");
@@ -170,14 +154,14 @@ Status write_result_yaml(const std::filesystem::path& path, const CalibrationRes
   y << YAML::Key << "source" << YAML::Value << std::string(source);
   y << YAML::Key << "status" << YAML::Value << std::string(to_string(r.status));
   y << YAML::Key << "message" << YAML::Value << r.message;
-  y << YAML::Key << "model" << YAML::Value << std::string(to_string(r.model));
+  y << YAML::Key << "model" << YAML::Value << std::string(geometry::to_string(r.model));
   const bool ok = r.status == CalibStatus::kOk;
   const bool have_matrix = r.candidate_pairs > 0 && r.inlier_ratio > 0;
   if (ok) {
-    put_mat(y, "transform", r.transform);
+    geometry::emit_matrix(y, "transform", r.transform);
     y << YAML::Key << "reprojection_error_px" << YAML::Value << r.reprojection_error_px;
   } else if (have_matrix) {
-    put_mat(y, "rejected_transform", r.edge_transform);
+    geometry::emit_matrix(y, "rejected_transform", r.edge_transform);
   }
   y << YAML::Key << "pairs_used" << YAML::Value << r.pairs_used;
   y << YAML::Key << "frames_used" << YAML::Value << r.frames_used;
@@ -191,7 +175,7 @@ Status write_result_yaml(const std::filesystem::path& path, const CalibrationRes
   y << YAML::Key << "candidate_pairs" << YAML::Value << r.candidate_pairs;
   y << YAML::Key << "inlier_ratio" << YAML::Value << r.inlier_ratio;
   y << YAML::Key << "edge_chain_error_px" << YAML::Value << r.edge_error_px;
-  if (ok) put_mat(y, "edge_chain_transform", r.edge_transform);
+  if (ok) geometry::emit_matrix(y, "edge_chain_transform", r.edge_transform);
   y << YAML::Key << "shake_rms_px" << YAML::Value << r.shake_rms_px;
   y << YAML::Key << "photometric" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "ran" << YAML::Value << r.photometric.ran;
@@ -221,7 +205,7 @@ Result<Mat3> read_transform_yaml(const std::filesystem::path& path) {
   if (!doc) return doc.error();
   try {
     const auto root = doc.value().root();
-    return read_mat3(root, "transform");
+    return geometry::matrix_from_yaml(root, "transform");
   } catch (const config::ConfigError& e) {
     return Error{e.what()};
   }

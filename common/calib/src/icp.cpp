@@ -35,7 +35,7 @@ void match(const std::vector<EdgeFrame>& frames,
   for (std::size_t f = 0; f < frames.size(); ++f) {
     if (frames[f].rgb.empty()) continue;
     for (const auto& e : frames[f].event) {
-      const cv::Point2d m = apply(t, cv::Point2d(e));
+      const cv::Point2d m = geometry::apply(t, cv::Point2d(e));
       const auto [idx, d2] = trees[f]->nearest(cv::Point2f(m));
       if (idx < 0 || d2 > gate2) continue;
       pairs.push_back({cv::Point2d(e), cv::Point2d(frames[f].rgb[static_cast<std::size_t>(idx)]),
@@ -46,13 +46,14 @@ void match(const std::vector<EdgeFrame>& frames,
 
 double max_motion(const Mat3& a, const Mat3& b, const std::vector<PointPair>& pairs) {
   double m = 0;
-  for (const auto& p : pairs) m = std::max(m, cv::norm(apply(a, p.event) - apply(b, p.event)));
+  for (const auto& p : pairs)
+    m = std::max(m, cv::norm(geometry::apply(a, p.event) - geometry::apply(b, p.event)));
   return m;
 }
 
 }  // namespace
 
-Icp::Result Icp::process(Model model, const std::vector<EdgeFrame>& frames,
+Icp::Result Icp::process(geometry::TransformModel model, const std::vector<EdgeFrame>& frames,
                          const Mat3& initial) const {
   Result r;
   r.transform = initial;

@@ -78,7 +78,7 @@ ClusterMatch ClusterMatcher::process(const std::vector<cv::Point2f>& event,
   const auto rm = members(out.rgb, params_.min_cluster_points);
   if (em.empty() || rm.empty()) return out;
   std::vector<cv::Point2d> ec, rc;
-  for (const auto& m : em) ec.push_back(apply(prior, median_centroid(event, m)));
+  for (const auto& m : em) ec.push_back(geometry::apply(prior, median_centroid(event, m)));
   for (const auto& m : rm) rc.push_back(median_centroid(rgb, m));
   std::vector<double> cost(em.size() * rm.size());
   for (std::size_t i = 0; i < em.size(); ++i) {
@@ -155,7 +155,7 @@ std::vector<PointPair> PairMatcher::process(const std::vector<cv::Point2f>& even
   const Mat3 tc = coarse(e, r);
   std::vector<double> cost(e.size() * r.size());
   for (std::size_t i = 0; i < e.size(); ++i) {
-    const cv::Point2d m = apply(tc, e[i]);
+    const cv::Point2d m = geometry::apply(tc, e[i]);
     for (std::size_t j = 0; j < r.size(); ++j) cost[i * r.size() + j] = cv::norm(m - r[j]);
   }
   const Assignment a = solve_assignment(cost, e.size(), r.size());

@@ -176,8 +176,8 @@ void PhotometricRefiner::unshake(const cv::Mat& log_img, cv::Point2d shift, cv::
 }
 
 PhotometricRefiner::Result PhotometricRefiner::process(
-    Model model, const std::vector<PhotometricInterval>& intervals, const Mat3& initial,
-    cv::Size event_size) const {
+    geometry::TransformModel model, const std::vector<PhotometricInterval>& intervals,
+    const Mat3& initial, cv::Size event_size) const {
   Result res;
   res.transform = initial;
   res.intervals = static_cast<int>(intervals.size());
@@ -203,7 +203,7 @@ PhotometricRefiner::Result PhotometricRefiner::process(
   const double L = 0.5 * std::max(event_size.width, event_size.height);
   const double cx = 0.5 * (event_size.width - 1), cy = 0.5 * (event_size.height - 1);
   const Mat3 n(1 / L, 0, -cx / L, 0, 1 / L, -cy / L, 0, 0, 1);
-  Warp w{s * initial * n.inv(), model == Model::kAffine ? 6 : 8};
+  Warp w{s * initial * n.inv(), model == geometry::TransformModel::kAffine ? 6 : 8};
   w.h *= 1.0 / w.h(2, 2);
   const Warp start = w;
 

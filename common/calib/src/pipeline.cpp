@@ -230,7 +230,7 @@ std::string CalibrationPipeline::implausible(const Mat3& t, cv::Size rgb) const 
   for (const auto& c : corners) {
     const double den = t(2, 0) * c.x + t(2, 1) * c.y + t(2, 2);
     if (den <= 0) return "the event image crosses the horizon of the homography";
-    const cv::Point2d m = apply(t, c);
+    const cv::Point2d m = geometry::apply(t, c);
     const double mx = params_.max_outside_fraction * rgb.width;
     const double my = params_.max_outside_fraction * rgb.height;
     if (m.x < -mx || m.y < -my || m.x > rgb.width - 1 + mx || m.y > rgb.height - 1 + my) {

@@ -29,8 +29,8 @@ std::optional<Mat3> fit_affine(std::span<const PointPair> pairs) {
   cv::Matx33d ata = cv::Matx33d::zeros();
   cv::Vec3d atu(0, 0, 0), atv(0, 0, 0);
   for (const auto& p : pairs) {
-    const cv::Point2d e = apply(ne, p.event);
-    const cv::Point2d r = apply(nr, p.rgb);
+    const cv::Point2d e = geometry::apply(ne, p.event);
+    const cv::Point2d r = geometry::apply(nr, p.rgb);
     const cv::Vec3d a(e.x, e.y, 1.0);
     ata += a * a.t();
     atu += a * r.x;
@@ -52,8 +52,8 @@ std::optional<Mat3> dlt(std::span<const PointPair> pairs) {
   const Mat3 nr = normaliser(pairs, true);
   cv::Mat ata = cv::Mat::zeros(9, 9, CV_64F);
   for (const auto& p : pairs) {
-    const cv::Point2d e = apply(ne, p.event);
-    const cv::Point2d r = apply(nr, p.rgb);
+    const cv::Point2d e = geometry::apply(ne, p.event);
+    const cv::Point2d r = geometry::apply(nr, p.rgb);
     const double r1[9] = {e.x, e.y, 1, 0, 0, 0, -r.x * e.x, -r.x * e.y, -r.x};
     const double r2[9] = {0, 0, 0, e.x, e.y, 1, -r.y * e.x, -r.y * e.y, -r.y};
     for (int i = 0; i < 9; ++i) {
@@ -81,8 +81,8 @@ Mat3 refine_homography(const Mat3& start, std::span<const PointPair> pairs) {
     cv::Matx<double, 8, 8> jtj = cv::Matx<double, 8, 8>::zeros();
     cv::Vec<double, 8> jtr = cv::Vec<double, 8>::all(0);
     for (const auto& p : pairs) {
-      const cv::Point2d e = apply(ne, p.event);
-      const cv::Point2d r = apply(nr, p.rgb);
+      const cv::Point2d e = geometry::apply(ne, p.event);
+      const cv::Point2d r = geometry::apply(nr, p.rgb);
       const double w = h(2, 0) * e.x + h(2, 1) * e.y + 1.0;
       const double u = (h(0, 0) * e.x + h(0, 1) * e.y + h(0, 2)) / w;
       const double v = (h(1, 0) * e.x + h(1, 1) * e.y + h(1, 2)) / w;
@@ -101,30 +101,10 @@ Mat3 refine_homography(const Mat3& start, std::span<const PointPair> pairs) {
   return t;
 }
 
-bool finite(const Mat3& t) {
-  return std::all_of(t.val, t.val + 9, [](double v) { return std::isfinite(v); });
-}
-
 }  // namespace
 
-std::optional<Model> parse_model(std::string_view text) {
-  if (text == "affine") return Model::kAffine;
-  if (text == "homography") return Model::kHomography;
-  return std::nullopt;
-}
-
-std::string_view to_string(Model model) {
-  return model == Model::kAffine ? "affine" : "homography";
-}
-
-cv::Point2d apply(const Mat3& t, cv::Point2d p) {
-  const double w = t(2, 0) * p.x + t(2, 1) * p.y + t(2, 2);
-  return {(t(0, 0) * p.x + t(0, 1) * p.y + t(0, 2)) / w,
-          (t(1, 0) * p.x + t(1, 1) * p.y + t(1, 2)) / w};
-}
-
 double transfer_error(const Mat3& t, const PointPair& pair) {
-  return cv::norm(apply(t, pair.event) - pair.rgb);
+  return cv::norm(geometry::apply(t, pair.event) - pair.rgb);
 }
 
 double mean_transfer_error(const Mat3& t, std::span<const PointPair> pairs) {
@@ -134,18 +114,21 @@ double mean_transfer_error(const Mat3& t, std::span<const PointPair> pairs) {
   return s / static_cast<double>(pairs.size());
 }
 
-int minimal_pairs(Model model) { return model == Model::kAffine ? 3 : 4; }
+int minimal_pairs(geometry::TransformModel model) {
+  return model == geometry::TransformModel::kAffine ? 3 : 4;
+}
 
-std::optional<Mat3> fit_transform(Model model, std::span<const PointPair> pairs) {
+std::optional<Mat3> fit_transform(geometry::TransformModel model,
+                                  std::span<const PointPair> pairs) {
   if (static_cast<int>(pairs.size()) < minimal_pairs(model)) return std::nullopt;
   std::optional<Mat3> t;
-  if (model == Model::kAffine) {
+  if (model == geometry::TransformModel::kAffine) {
     t = fit_affine(pairs);
   } else {
     t = dlt(pairs);
     if (t && pairs.size() > 4) t = refine_homography(*t, pairs);
   }
-  if (!t || !finite(*t) || std::abs(cv::determinant(*t)) < 1e-12) return std::nullopt;
+  if (!t || !geometry::check_invertible(*t)) return std::nullopt;
   return t;
 }
 
@@ -159,7 +142,7 @@ TransformDifference compare_transforms(const Mat3& estimate, const Mat3& referen
     for (int i = 0; i < nx; ++i) {
       const cv::Point2d p((event_size.width - 1.0) * i / (nx - 1.0),
                           (event_size.height - 1.0) * j / (ny - 1.0));
-      const double e = cv::norm(apply(estimate, p) - apply(reference, p));
+      const double e = cv::norm(geometry::apply(estimate, p) - geometry::apply(reference, p));
       d.mean_px += e;
       sum2 += e * e;
       d.max_px = std::max(d.max_px, e);
@@ -184,7 +167,8 @@ Ransac::Ransac(const Params& params) : params_(params) {
   detail::throw_if_invalid(params_.validate());
 }
 
-Ransac::Result Ransac::process(Model model, std::span<const PointPair> pairs) const {
+Ransac::Result Ransac::process(geometry::TransformModel model,
+                               std::span<const PointPair> pairs) const {
   Result best;
   const int k = minimal_pairs(model);
   const auto n = static_cast<int>(pairs.size());

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace evfuse::calib::detail {
 

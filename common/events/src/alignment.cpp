@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evfuse/events/filter.hpp"
+#include "evfuse/geometry/transform.hpp"
 #include "params_util.hpp"
 
 namespace evfuse::events {
@@ -42,8 +43,11 @@ config::Issues EventAligner::Params::validate() const {
   for (double d : distortion) {
     if (!std::isfinite(d)) issues.push_back({"alignment.distortion", "expected finite values"});
   }
-  if (!(std::abs(cv::determinant(transform)) > kMinW)) {
-    issues.push_back({"alignment.transform", "expected an invertible 3x3 transform"});
+  // A homography: finite, invertible, the whole sensor in front of the horizon.
+  if (Status st = geometry::check_transform(transform, geometry::TransformModel::kHomography,
+                                            cv::Size(event_size.width, event_size.height));
+      !st) {
+    issues.push_back({"alignment.transform", st.error().message});
   }
   return issues;
 }
@@ -172,9 +176,9 @@ std::optional<cv::Point2d> EventAligner::map_point(cv::Point2d event_pixel) cons
                         params_.camera_matrix, kUndistortCriteria);
     pu = outp.front();
   }
-  const cv::Vec3d q = params_.transform * cv::Vec3d(pu.x, pu.y, 1.0);
-  if (!(q[2] > kMinW)) return std::nullopt;
-  return cv::Point2d(q[0] / q[2], q[1] / q[2]);
+  const cv::Matx33d& t = params_.transform;
+  if (!(t(2, 0) * pu.x + t(2, 1) * pu.y + t(2, 2) > kMinW)) return std::nullopt;
+  return geometry::apply(t, pu);
 }
 
 std::optional<cv::Point2f> EventAligner::map_event(const Event& e) const {

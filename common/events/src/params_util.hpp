@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
 

@@ -1,7 +1,7 @@
 // DAT Event2D payload: 8-byte records, u32 timestamp (us) then u32 with x in bits 0..13, y in
 // bits 14..27 and polarity in bit 28.
 
-#include "evfuse/io/decoder.hpp"
+#include "evfuse/io/dat_decoder.hpp"
 #include "word_io.hpp"
 
 namespace evfuse::io {

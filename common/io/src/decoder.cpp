@@ -1,5 +1,11 @@
 #include "evfuse/io/decoder.hpp"
 
+#include "evfuse/io/dat_decoder.hpp"
+#include "evfuse/io/evt21_decoder.hpp"
+#include "evfuse/io/evt2_decoder.hpp"
+#include "evfuse/io/evt3_decoder.hpp"
+#include "evfuse/io/text_decoder.hpp"
+
 namespace evfuse::io {
 
 std::unique_ptr<Decoder> make_decoder(Format format, SensorSize geometry) {

@@ -3,7 +3,8 @@
 
 #include <bit>
 
-#include "evfuse/io/decoder.hpp"
+#include "evfuse/io/evt21_decoder.hpp"
+#include "evfuse/io/evt2_decoder.hpp"
 #include "word_io.hpp"
 
 namespace evfuse::io {

@@ -1,28 +1,28 @@
-// EVT 3.0 decoder. Word types (bits 15..12): 0x0 EVT_ADDR_Y, 0x2 EVT_ADDR_X, 0x3 VECT_BASE_X,
-// 0x4 VECT_12, 0x5 VECT_8, 0x6 EVT_TIME_LOW, 0x7 CONTINUED_4, 0x8 EVT_TIME_HIGH, 0xA EXT_TRIGGER,
-// 0xE OTHERS, 0xF CONTINUED_12; the others are reserved and counted as errors.
+// EVT 3.0 decoder. Word types (bits 15..12): evt3_format.hpp; reserved types are counted as
+// errors.
+
+#include "evfuse/io/evt3_decoder.hpp"
 
 #include <bit>
 
-#include "evfuse/io/decoder.hpp"
+#include "evt3_format.hpp"
 #include "word_io.hpp"
 
 namespace evfuse::io {
 namespace {
 
-enum : std::uint16_t {
-  kAddrY = 0x0,
-  kAddrX = 0x2,
-  kVectBaseX = 0x3,
-  kVect12 = 0x4,
-  kVect8 = 0x5,
-  kTimeLow = 0x6,
-  kContinued4 = 0x7,
-  kTimeHigh = 0x8,
-  kExtTrigger = 0xA,
-  kOthers = 0xE,
-  kContinued12 = 0xF,
-};
+using detail::evt3::kAddrX;
+using detail::evt3::kAddrY;
+using detail::evt3::kContinued12;
+using detail::evt3::kContinued4;
+using detail::evt3::kExtTrigger;
+using detail::evt3::kOthers;
+using detail::evt3::kTimeHigh;
+using detail::evt3::kTimeLow;
+using detail::evt3::kTypeShift;
+using detail::evt3::kVect12;
+using detail::evt3::kVect8;
+using detail::evt3::kVectBaseX;
 
 /// Most events one word can produce (VECT_12).
 constexpr std::size_t kMaxEventsPerWord = 12;
@@ -61,7 +61,7 @@ void Evt3Decoder::decode_words(const std::uint8_t* p, std::size_t n, std::vector
     Event* out = stage_.data();
     for (; i < end; ++i) {
       const auto w = detail::load_le<std::uint16_t>(p + 2 * i);
-      const std::uint32_t type = w >> 12;
+      const std::uint32_t type = w >> kTypeShift;
       // Hot path, branch-free: EVT_ADDR_X (store, keep if valid) and EVT_ADDR_Y (new row).
       if (type == kAddrX || type == kAddrY) {
         const std::uint32_t v = w & 0x7FFu;

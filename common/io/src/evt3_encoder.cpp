@@ -7,17 +7,21 @@
 
 #include <algorithm>
 
+#include "evt3_format.hpp"
+
 namespace evfuse::io {
 namespace {
 
-constexpr std::uint16_t kAddrY = 0x0000;
-constexpr std::uint16_t kAddrX = 0x2000;
-constexpr std::uint16_t kVectBaseX = 0x3000;
-constexpr std::uint16_t kVect12 = 0x4000;
-constexpr std::uint16_t kVect8 = 0x5000;
-constexpr std::uint16_t kTimeLow = 0x6000;
-constexpr std::uint16_t kTimeHigh = 0x8000;
-constexpr std::uint16_t kExtTrigger = 0xA000;
+// The type field of each kind of word written (the payload is ORed in).
+constexpr std::uint16_t kAddrYWord = detail::evt3::type_bits(detail::evt3::kAddrY);
+constexpr std::uint16_t kAddrXWord = detail::evt3::type_bits(detail::evt3::kAddrX);
+constexpr std::uint16_t kVectBaseXWord = detail::evt3::type_bits(detail::evt3::kVectBaseX);
+constexpr std::uint16_t kVect12Word = detail::evt3::type_bits(detail::evt3::kVect12);
+constexpr std::uint16_t kVect8Word = detail::evt3::type_bits(detail::evt3::kVect8);
+constexpr std::uint16_t kTimeLowWord = detail::evt3::type_bits(detail::evt3::kTimeLow);
+constexpr std::uint16_t kTimeHighWord = detail::evt3::type_bits(detail::evt3::kTimeHigh);
+constexpr std::uint16_t kExtTriggerWord = detail::evt3::type_bits(detail::evt3::kExtTrigger);
+static_assert(kAddrXWord == 0x2000 && kTimeHighWord == 0x8000 && kExtTriggerWord == 0xA000);
 
 constexpr std::int64_t kMaxTimeHighStep = 2047;
 constexpr std::uint16_t kCoordLimit = 2048;
@@ -43,25 +47,25 @@ bool Evt3Encoder::set_time(std::int64_t t, std::vector<std::uint8_t>& out) {
   const auto low = static_cast<std::uint16_t>(t & 0xFFF);
   if (!started_) {
     time_high_ = std::min<std::int64_t>(target, 0xFFF);
-    put(static_cast<std::uint16_t>(kTimeHigh | time_high_), out);
+    put(static_cast<std::uint16_t>(kTimeHighWord | time_high_), out);
     started_ = true;
     low_valid_ = false;
   }
   if (target < time_high_) {
     if (time_high_ - target > kMaxTimeHighStep) return false;
     time_high_ = target;
-    put(static_cast<std::uint16_t>(kTimeHigh | (time_high_ & 0xFFF)), out);
+    put(static_cast<std::uint16_t>(kTimeHighWord | (time_high_ & 0xFFF)), out);
     low_valid_ = false;
   }
   while (time_high_ < target) {
     time_high_ += std::min(target - time_high_, kMaxTimeHighStep);
-    put(static_cast<std::uint16_t>(kTimeHigh | (time_high_ & 0xFFF)), out);
+    put(static_cast<std::uint16_t>(kTimeHighWord | (time_high_ & 0xFFF)), out);
     low_valid_ = false;
   }
   if (!low_valid_ || time_low_ != low) {
     time_low_ = low;
     low_valid_ = true;
-    put(static_cast<std::uint16_t>(kTimeLow | low), out);
+    put(static_cast<std::uint16_t>(kTimeLowWord | low), out);
   }
   return true;
 }
@@ -70,7 +74,7 @@ void Evt3Encoder::put_y(std::uint16_t y, std::vector<std::uint8_t>& out) {
   if (y_valid_ && y_ == y) return;
   y_ = y;
   y_valid_ = true;
-  put(static_cast<std::uint16_t>(kAddrY | y), out);
+  put(static_cast<std::uint16_t>(kAddrYWord | y), out);
 }
 
 std::size_t Evt3Encoder::put_run(std::span<const Event> events, std::size_t first,
@@ -83,21 +87,21 @@ std::size_t Evt3Encoder::put_run(std::span<const Event> events, std::size_t firs
   }
   const bool vector = last - first >= 2 && events[first + 1].x < head.x + kVectorSpan;
   if (!vector) {
-    put(static_cast<std::uint16_t>(kAddrX | pol_bit(head.p) | head.x), out);
+    put(static_cast<std::uint16_t>(kAddrXWord | pol_bit(head.p) | head.x), out);
     ++stats_.single_words;
     return first + 1;
   }
-  put(static_cast<std::uint16_t>(kVectBaseX | pol_bit(head.p) | head.x), out);
+  put(static_cast<std::uint16_t>(kVectBaseXWord | pol_bit(head.p) | head.x), out);
   std::uint32_t base = head.x;
   std::size_t k = first;
   while (k < last && events[k].x < base + kVectorSpan) {
     std::uint32_t mask = 0;
     for (; k < last && events[k].x < base + kVectorSpan; ++k) mask |= 1u << (events[k].x - base);
     if (mask < 0x100) {
-      put(static_cast<std::uint16_t>(kVect8 | mask), out);
+      put(static_cast<std::uint16_t>(kVect8Word | mask), out);
       base += 8;
     } else {
-      put(static_cast<std::uint16_t>(kVect12 | mask), out);
+      put(static_cast<std::uint16_t>(kVect12Word | mask), out);
       base += kVectorSpan;
     }
     ++stats_.vector_words;
@@ -117,7 +121,7 @@ void Evt3Encoder::encode(std::span<const Event> events, std::span<const TriggerE
         ++stats_.dropped;
         continue;
       }
-      put(static_cast<std::uint16_t>(kExtTrigger | (tr.channel << 8) | tr.value), out);
+      put(static_cast<std::uint16_t>(kExtTriggerWord | (tr.channel << 8) | tr.value), out);
       continue;
     }
     const Event& e = events[i];

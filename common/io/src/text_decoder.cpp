@@ -4,7 +4,7 @@
 #include <charconv>
 #include <optional>
 
-#include "evfuse/io/decoder.hpp"
+#include "evfuse/io/text_decoder.hpp"
 #include "text_util.hpp"
 
 namespace evfuse::io {

@@ -1,7 +1,5 @@
 #include "output.hpp"
 
-#include <array>
-#include <charconv>
 #include <iomanip>
 #include <sstream>
 
@@ -9,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "evfuse/events/accumulator.hpp"
+#include "evfuse/geometry/config.hpp"
 
 namespace evfuse::sim::detail {
 
@@ -57,19 +56,6 @@ Status write_timestamps(const std::filesystem::path& path,
 
 namespace {
 
-/// Shortest text that reads back as the same double.
-std::string number_text(double v) {
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return {buf.data(), r.ptr};
-}
-
-std::string matrix_text(const Mat3& m) {
-  std::string s = "[";
-  for (int i = 0; i < 9; ++i) s += (i ? ", " : "") + number_text(m.val[i]);
-  return s + "]";
-}
-
 cv::Mat polarity_bgr(std::span<const Event> events, cv::Size size) {
   cv::Mat grey;
   events::render_polarity(
@@ -92,14 +78,15 @@ Status write_calibration(const std::filesystem::path& path, const CalibrationInf
       << "# are ideal projective cameras, so no intrinsics are needed to use the transform.\n"
       << "format: evfuse.calibration.v1\n"
       << "source: ground_truth\n"
-      << "transform: " << matrix_text(info.transform) << "\n"
-      << "transform_model: " << to_string(info.model) << "\n"
+      << "transform: " << geometry::matrix_flow_text(info.transform) << "\n"
+      << "transform_model: " << geometry::to_string(info.model) << "\n"
       << "event_width: " << info.event_size.width << "\n"
       << "event_height: " << info.event_size.height << "\n"
       << "rgb_width: " << info.rgb_size.width << "\n"
       << "rgb_height: " << info.rgb_size.height << "\n"
       << "distortion: none\n";
-  for (const auto& [key, m] : info.extra_matrices) out << key << ": " << matrix_text(m) << "\n";
+  for (const auto& [key, m] : info.extra_matrices)
+    out << key << ": " << geometry::matrix_flow_text(m) << "\n";
   for (const auto& [key, v] : info.extra_values) out << key << ": " << v << "\n";
   if (!out) return Error{"write failed: " + path.string()};
   return {};
@@ -113,7 +100,7 @@ Status write_gallery(const std::filesystem::path& dir, const std::string& prefix
   cv::Mat overlay = rgb.clone();
   for (const Event& e : events) {
     const cv::Point2d p =
-        project(event_to_rgb, {static_cast<double>(e.x), static_cast<double>(e.y)});
+        geometry::apply(event_to_rgb, {static_cast<double>(e.x), static_cast<double>(e.y)});
     const cv::Point q(static_cast<int>(std::lround(p.x)), static_cast<int>(std::lround(p.y)));
     if (q.x < 0 || q.y < 0 || q.x >= overlay.cols || q.y >= overlay.rows) continue;
     overlay.at<cv::Vec3b>(q) =

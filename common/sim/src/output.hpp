@@ -41,7 +41,7 @@ Status write_timestamps(const std::filesystem::path& path,
 /// What calibration_gt.yaml says besides the transform.
 struct CalibrationInfo {
   Mat3 transform;
-  TransformModel model = TransformModel::kHomography;
+  geometry::TransformModel model = geometry::TransformModel::kHomography;
   cv::Size event_size, rgb_size;
   std::string source;  // "simulated scene" / "video"
   std::vector<std::pair<std::string, Mat3>> extra_matrices;

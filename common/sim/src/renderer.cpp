@@ -31,7 +31,7 @@ cv::Mat world_grid(const View& v) {
   for (int y = 0; y < v.size.height; ++y) {
     auto* row = grid.ptr<cv::Vec2d>(y);
     for (int x = 0; x < v.size.width; ++x) {
-      const cv::Point2d w = project(inv, {static_cast<double>(x), static_cast<double>(y)});
+      const cv::Point2d w = geometry::apply(inv, {static_cast<double>(x), static_cast<double>(y)});
       row[x] = {w.x, w.y};
     }
   }
@@ -43,7 +43,7 @@ void paint_ground(const Scene& s, const View& v, const cv::Mat& grid, cv::Mat& a
   albedo.create(v.size, CV_MAKETYPE(CV_32F, C));
   albedo.setTo(0);
   for (const auto& p : s.ground) {
-    const Poly img = project(v.world_to_image, p.poly);
+    const Poly img = geometry::apply(v.world_to_image, p.poly);
     rasterize(img, v.size, [&](int x, int y, float a) {
       auto* px = albedo.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * C;
       for (int c = 0; c < C; ++c) px[c] += a * ((C == 1 ? p.grey : p.bgr[c]) - px[c]);
@@ -191,7 +191,7 @@ void Renderer::render_impl(double t, cv::Point2d shake, cv::Mat& out) {
     return lit ? ambient + f * pools.ptr<float>(y)[x] : ambient;
   };
   auto add_scaled_albedo = [&](const Poly& world, float k) {
-    const Poly img = project(h, world);
+    const Poly img = geometry::apply(h, world);
     if (far_outside(img, size)) return;
     rasterize(img, size, [&](int x, int y, float a) {
       const float* al = albedo.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * C;
@@ -200,7 +200,7 @@ void Renderer::render_impl(double t, cv::Point2d shake, cv::Mat& out) {
     });
   };
   auto darken = [&](const Poly& world) {
-    const Poly img = project(h, world);
+    const Poly img = geometry::apply(h, world);
     if (far_outside(img, size)) return;
     rasterize(img, size, [&](int x, int y, float a) {
       float* o = out.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * C;
@@ -209,7 +209,7 @@ void Renderer::render_impl(double t, cv::Point2d shake, cv::Mat& out) {
     });
   };
   auto paint = [&](const Poly& world, const cv::Vec3f& bgr, float grey, bool emissive) {
-    const Poly img = project(h, world);
+    const Poly img = geometry::apply(h, world);
     if (far_outside(img, size)) return;
     rasterize(img, size, [&](int x, int y, float a) {
       float* o = out.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * C;

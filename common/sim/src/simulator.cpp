@@ -153,7 +153,7 @@ struct Bounds {
 
 /// Hidden fraction of the in-image part of object `index`'s footprint.
 double occlusion_ratio(const Scene& s, std::size_t index, double t, const Mat3& h, cv::Size size) {
-  const Poly fp = project(h, s.objects[index].footprint(t));
+  const Poly fp = geometry::apply(h, s.objects[index].footprint(t));
   const ConvexEdges e(fp, size);
   if (e.count == 0 || e.bounds.empty()) return 0;
   const cv::Rect r = e.bounds;
@@ -168,7 +168,7 @@ double occlusion_ratio(const Scene& s, std::size_t index, double t, const Mat3& 
   if (full <= 0) return 0;
   const Bounds mine(fp);
   auto occlude = [&](const Poly& world) {
-    const Poly img = project(h, world);
+    const Poly img = geometry::apply(h, world);
     if (!Bounds(img).overlaps(mine)) return;
     rasterize(img, size, [&](int x, int y, float a) {
       if (r.contains({x, y})) at(x, y) *= 1 - a;
@@ -195,7 +195,7 @@ std::vector<io::LabelObject> label_objects(const Scene& s, double t, const Mat3&
     const SceneObject& o = s.objects[i];
     const bool moving = o.moving_at(t);
     if (moving_only && !moving) continue;
-    const Bounds b(project(h, o.footprint(t)));
+    const Bounds b(geometry::apply(h, o.footprint(t)));
     const double x0 = std::max(b.x0, -0.5), x1 = std::min(b.x1, size.width - 0.5);
     const double y0 = std::max(b.y0, -0.5), y1 = std::min(b.y1, size.height - 0.5);
     if (x1 - x0 < 1 || y1 - y0 < 1) continue;
@@ -469,8 +469,8 @@ config::Issues SimParams::validate() const {
               static_cast<std::uint16_t>(std::clamp(event_size.height, 1, 2047))};
   for (auto& i : s.validate()) issues.push_back(i);
   if (transform) {
-    if (Status st = check_transform(*transform, model, event_size); !st)
-      issues.push_back({"transform", st.error().message.substr(std::string("transform: ").size())});
+    if (Status st = geometry::check_transform(*transform, model, event_size); !st)
+      issues.push_back({"transform", st.error().message});
   }
   return issues;
 }

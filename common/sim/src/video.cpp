@@ -64,8 +64,8 @@ config::Issues VideoParams::validate() const {
       event_size.height > 2047)
     issues.push_back({"event-size", "expected 16..2047 pixels per side (EVT 3.0 addresses)"});
   if (transform) {
-    if (Status st = check_transform(*transform, model, event_size); !st)
-      issues.push_back({"transform", st.error().message.substr(std::string("transform: ").size())});
+    if (Status st = geometry::check_transform(*transform, model, event_size); !st)
+      issues.push_back({"transform", st.error().message});
   }
   return issues;
 }

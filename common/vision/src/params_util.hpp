@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace evfuse::vision::detail {
 

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evfuse/service/stop.hpp"
+
 namespace evfuse::service {
 
 std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& info,
@@ -26,6 +28,15 @@ std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& 
   }
   args.config = config;
   return args;
+}
+
+int service_main(int argc, char** argv, const ServiceInfo& info,
+                 int (*run)(const ServiceArgs&, StopSignal&)) {
+  int exit_code = 0;
+  const auto args = parse_args(argc, argv, info, exit_code);
+  if (!args) return exit_code;
+  StopSignal stop;
+  return run(*args, stop);
 }
 
 }  // namespace evfuse::service

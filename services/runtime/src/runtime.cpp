@@ -7,13 +7,15 @@
 
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/shm_cleanup.hpp"
-#include "health_msg.hpp"
+#include "evfuse/wire/health.hpp"
+#include "evfuse/wire/topics.hpp"
 
 namespace evfuse::service {
 
 struct Runtime::HealthWriter {
-  dds::Publisher<msg::ServiceHealthPubSubType> pub;
+  dds::Publisher<wire::HealthTopic> pub;
   std::uint64_t seq = 0;
+  wire::HealthTopic::type sample;
 };
 
 namespace {
@@ -55,10 +57,10 @@ Result<std::unique_ptr<Runtime>> Runtime::create(const config::ServiceSection& s
       {dds_cfg.domain_id, dds_cfg.profiles_file, dds_cfg.participant_profile, service.name});
   if (!participant) return participant.error();
   rt->participant_ = participant.value();
-  auto pub = dds::Publisher<msg::ServiceHealthPubSubType>::create(rt->participant_, kHealthTopic,
-                                                                  "health_writer");
+  auto pub =
+      dds::Publisher<wire::HealthTopic>::create(rt->participant_, kHealthTopic, "health_writer");
   if (!pub) return pub.error();
-  rt->health_writer_.reset(new HealthWriter{std::move(pub.value())});
+  rt->health_writer_.reset(new HealthWriter{std::move(pub.value()), 0, {}});
   rt->housekeeping_ = std::thread([r = rt.get()] { r->housekeeping(); });
   rt->log().info("started: domain {}, profile '{}' from {}", dds_cfg.domain_id,
                  dds_cfg.participant_profile, dds_cfg.profiles_file.string());
@@ -105,13 +107,38 @@ bool Runtime::wait_for_stop(Nanoseconds d) {
   return stop_requested();
 }
 
+dds::Ready Runtime::wait(dds::WaitSet& ws, Nanoseconds timeout) {
+  if (deadline_.time_since_epoch().count() != 0) {
+    timeout = std::min(timeout, std::max(Nanoseconds::zero(), deadline_ - CommonClock::now()));
+  }
+  if (stop_requested()) return {};
+  return ws.wait(timeout);
+}
+
+StopSignal::Listener Runtime::watch(dds::WaitSet& ws) {
+  return stop_.add_listener([&ws] { ws.wake(); });
+}
+
 void Runtime::publish_health(const char* fixed_state) {
   const HealthSnapshot s = health_.snapshot(service_.health_period);
   const char* state = fixed_state != nullptr ? fixed_state
                       : !ready_              ? "starting"
                       : s.degraded           ? "degraded"
                                              : "running";
-  health_writer_->pub.write(to_msg(s, service_.name, state, health_writer_->seq++));
+  wire::HealthReport r{{CommonClock::now(), health_writer_->seq++, 0},
+                       service_.name,
+                       state,
+                       s.period_s,
+                       s.rate_hz,
+                       s.latency_p50_ms,
+                       s.latency_p99_ms,
+                       s.processed,
+                       s.drops,
+                       s.errors,
+                       s.overwritten,
+                       s.detail};
+  wire::to_msg(r, health_writer_->sample);
+  health_writer_->pub.write(health_writer_->sample);
   if (s.degraded) {
     log().warn("degraded: drops {}, errors {}, overwritten {}", s.drops, s.errors, s.overwritten);
   }

@@ -51,6 +51,23 @@ void StopSignal::request(int signal_number) {
     if (!requested_.exchange(true)) signal_ = signal_number;
   }
   cv_.notify_all();
+  notify_listeners();
+}
+
+StopSignal::Listener StopSignal::add_listener(std::function<void()> wake) {
+  std::lock_guard lock(listeners_mutex_);
+  return Listener(this, listeners_.insert(listeners_.end(), std::move(wake)));
+}
+
+StopSignal::Listener::~Listener() {
+  if (owner_ == nullptr) return;
+  std::lock_guard lock(owner_->listeners_mutex_);
+  owner_->listeners_.erase(it_);
+}
+
+void StopSignal::notify_listeners() {
+  std::lock_guard lock(listeners_mutex_);
+  for (const auto& wake : listeners_) wake();
 }
 
 }  // namespace evfuse::service

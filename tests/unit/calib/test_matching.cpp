@@ -21,7 +21,7 @@ void box(std::vector<cv::Point2f>& out, float x0, float y0, float w, float h, in
 std::vector<cv::Point2f> mapped(const std::vector<cv::Point2f>& p, const Mat3& t) {
   std::vector<cv::Point2f> out;
   out.reserve(p.size());
-  for (const auto& q : p) out.emplace_back(apply(t, cv::Point2d(q)));
+  for (const auto& q : p) out.emplace_back(geometry::apply(t, cv::Point2d(q)));
   return out;
 }
 
@@ -41,7 +41,7 @@ TEST(ClusterMatcher, PairsThreeObjects) {
   EXPECT_EQ(m.rgb.count, 3);
   ASSERT_EQ(m.pairs.size(), 3u);
   for (const auto& cp : m.pairs) {
-    EXPECT_LT(cv::norm(apply(kTruth, cp.event_centroid) - cp.rgb_centroid), 3.0);
+    EXPECT_LT(cv::norm(geometry::apply(kTruth, cp.event_centroid) - cp.rgb_centroid), 3.0);
   }
   p.mode = MatchMode::kSingleObject;
   const auto s = ClusterMatcher(p).process(ev, rgb, prior);

@@ -38,7 +38,8 @@ TEST(Photometric, RefinesAnOffsetTransformToTheTruth) {
     cv::Mat mx(ev, CV_32F), my(ev, CV_32F);
     for (int y = 0; y < ev.height; ++y) {
       for (int x = 0; x < ev.width; ++x) {
-        const cv::Point2d q = apply(truth, {static_cast<double>(x), static_cast<double>(y)});
+        const cv::Point2d q =
+            geometry::apply(truth, {static_cast<double>(x), static_cast<double>(y)});
         mx.at<float>(y, x) = static_cast<float>(q.x);
         my.at<float>(y, x) = static_cast<float>(q.y);
       }
@@ -57,13 +58,13 @@ TEST(Photometric, RefinesAnOffsetTransformToTheTruth) {
   const PhotometricRefiner refiner(params);
   const Mat3 start = Mat3(1.01, 0, 6, 0, 0.99, -5, 0, 0, 1) * truth;
   ASSERT_GT(compare_transforms(start, truth, ev).mean_px, 5.0);
-  const auto r = refiner.process(Model::kHomography, iv, start, ev);
+  const auto r = refiner.process(geometry::TransformModel::kHomography, iv, start, ev);
   ASSERT_TRUE(r.ran);
   EXPECT_TRUE(r.accepted) << r.reason;
   EXPECT_GT(r.correlation_final, r.correlation_start);
   EXPECT_LT(compare_transforms(r.transform, truth, ev).mean_px, 0.3);
   // Too few intervals: skipped, the start is kept.
-  const auto skipped = refiner.process(Model::kHomography, {iv[0]}, start, ev);
+  const auto skipped = refiner.process(geometry::TransformModel::kHomography, {iv[0]}, start, ev);
   EXPECT_FALSE(skipped.ran);
   EXPECT_EQ(cv::norm(cv::Mat(skipped.transform), cv::Mat(start)), 0.0);
 }

@@ -14,7 +14,7 @@
 namespace evfuse::calib {
 namespace {
 
-const std::filesystem::path kConfig = EVFUSE_SOURCE_DIR "/deploy/config/calibration.yaml";
+const std::filesystem::path kConfig = EVFUSE_SOURCE_DIR "/deploy/config/calibration_algorithm.yaml";
 
 CalibrationParams default_params() {
   auto cfg = config::load<CalibrationConfig>(kConfig);

@@ -19,15 +19,15 @@ std::vector<PointPair> pairs_with_outliers(const Mat3& t, int n, int outliers, d
   std::vector<PointPair> out;
   for (int i = 0; i < n; ++i) {
     const cv::Point2d e(ux(rng), uy(rng));
-    out.push_back({e, apply(t, e) + cv::Point2d(g(rng), g(rng))});
+    out.push_back({e, geometry::apply(t, e) + cv::Point2d(g(rng), g(rng))});
   }
   for (int i = 0; i < outliers; ++i) out.push_back({{ux(rng), uy(rng)}, {big(rng), big(rng)}});
   return out;
 }
 
 TEST(Transform, ExactFitsRecoverTheModel) {
-  for (const auto& [model, t] :
-       {std::pair{Model::kAffine, kAffine}, std::pair{Model::kHomography, kHomography}}) {
+  for (const auto& [model, t] : {std::pair{geometry::TransformModel::kAffine, kAffine},
+                                 std::pair{geometry::TransformModel::kHomography, kHomography}}) {
     const auto pairs = pairs_with_outliers(t, 50, 0, 0.0, 1);
     const auto fit = fit_transform(model, pairs);
     ASSERT_TRUE(fit.has_value());
@@ -37,13 +37,13 @@ TEST(Transform, ExactFitsRecoverTheModel) {
   std::vector<PointPair> line;
   line.reserve(10);
   for (int i = 0; i < 10; ++i) line.push_back({{i * 1.0, i * 2.0}, {i * 3.0, i * 1.0}});
-  EXPECT_FALSE(fit_transform(Model::kAffine, line).has_value());
+  EXPECT_FALSE(fit_transform(geometry::TransformModel::kAffine, line).has_value());
 }
 
 TEST(Transform, RansacRejectsOutliers) {
   const Ransac ransac({});
-  for (const auto& [model, t] :
-       {std::pair{Model::kAffine, kAffine}, std::pair{Model::kHomography, kHomography}}) {
+  for (const auto& [model, t] : {std::pair{geometry::TransformModel::kAffine, kAffine},
+                                 std::pair{geometry::TransformModel::kHomography, kHomography}}) {
     const auto pairs = pairs_with_outliers(t, 300, 300, 0.5, 2);
     const auto r = ransac.process(model, pairs);
     ASSERT_TRUE(r.ok);
@@ -51,7 +51,9 @@ TEST(Transform, RansacRejectsOutliers) {
     EXPECT_LE(r.inlier_count, 330);  // a few outliers fall within 8 px by chance
     EXPECT_LT(compare_transforms(r.transform, t, {640, 480}).mean_px, 0.3);
   }
-  EXPECT_FALSE(ransac.process(Model::kAffine, pairs_with_outliers(kAffine, 5, 0, 0, 3)).ok);
+  EXPECT_FALSE(
+      ransac.process(geometry::TransformModel::kAffine, pairs_with_outliers(kAffine, 5, 0, 0, 3))
+          .ok);
 }
 
 TEST(Transform, CompareTransformsKnownShift) {
@@ -76,7 +78,7 @@ TEST(Icp, ConvergesFromAnOffsetWithClutter) {
             {x0 + a * w, y0}, {x0 + a * w, y0 + h}, {x0, y0 + a * h}, {x0 + w, y0 + a * h}};
         for (const auto& p : pts) {
           frames[f].event.emplace_back(p);
-          frames[f].rgb.emplace_back(apply(kHomography, p));
+          frames[f].rgb.emplace_back(geometry::apply(kHomography, p));
         }
       }
     }
@@ -85,7 +87,7 @@ TEST(Icp, ConvergesFromAnOffsetWithClutter) {
   const Mat3 start = Mat3(1, 0, 9, 0, 1, -7, 0, 0, 1) * kHomography;
   Icp::Params p;
   p.min_distance_px = 2;
-  const auto r = Icp(p).process(Model::kHomography, frames, start);
+  const auto r = Icp(p).process(geometry::TransformModel::kHomography, frames, start);
   ASSERT_TRUE(r.ok);
   EXPECT_LT(compare_transforms(r.transform, kHomography, {640, 480}).mean_px, 0.05);
   EXPECT_LT(r.mean_error_px, 0.05);

@@ -1,1 +1,2 @@
-evfuse_add_test(test_core SOURCES test_time.cpp test_frame_clock.cpp LIBS evfuse_core)
+evfuse_add_test(test_core SOURCES test_time.cpp test_frame_clock.cpp test_time_map.cpp
+                LIBS evfuse_core)

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "evfuse/io/evt3_decoder.hpp"
+#include "evfuse/io/text_decoder.hpp"
 #include "io_test_util.hpp"
 
 namespace evfuse::io {

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <random>
 
+#include "evfuse/io/evt3_decoder.hpp"
 #include "evfuse/io/evt3_encoder.hpp"
 #include "evfuse/io/header.hpp"
 #include "evfuse/io/reader.hpp"

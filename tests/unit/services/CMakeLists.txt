@@ -1,9 +1,8 @@
-# Service adapters (params and conversion), compiled from the service folders. Skipped under
-# EVFUSE_COMMON_ONLY: they need the generated IDL types.
+# Service params and cores (no DDS), compiled from the service folders. Skipped under
+# EVFUSE_COMMON_ONLY: the motion params need the generated IDL constants.
 evfuse_add_test(test_motion_service_params
   SOURCES test_motion_params.cpp ${EVFUSE_SOURCE_ROOT}/services/motion/params.cpp
-          ${EVFUSE_SOURCE_ROOT}/services/motion/conversion.cpp
-  LIBS evfuse_vision evfuse_msgs opencv_imgproc)
+  LIBS evfuse_vision evfuse_wire)
 target_include_directories(test_motion_service_params PRIVATE ${EVFUSE_SOURCE_ROOT}/services/motion)
 
 if(TARGET evfuse_rgb_camera)
@@ -14,9 +13,12 @@ endif()
 
 evfuse_add_test(test_calibration_service_params
   SOURCES test_calibration_params.cpp ${EVFUSE_SOURCE_ROOT}/services/calibration/params.cpp
-          ${EVFUSE_SOURCE_ROOT}/services/calibration/conversion.cpp
-          ${EVFUSE_SOURCE_ROOT}/services/calibration/time_map.cpp
-  LIBS evfuse_calib evfuse_msgs)
+  LIBS evfuse_calibration_core)
 target_include_directories(test_calibration_service_params PRIVATE
-                           ${EVFUSE_SOURCE_ROOT}/services/calibration
-                           ${EVFUSE_SOURCE_ROOT}/services/runtime/include)
+                           ${EVFUSE_SOURCE_ROOT}/services/calibration)
+
+evfuse_add_test(test_calibration_core SOURCES test_calibration_core.cpp
+                LIBS evfuse_calibration_core)
+
+evfuse_add_test(test_event_frames_core SOURCES test_event_frames_core.cpp
+                LIBS evfuse_event_frames_core)

@@ -1,19 +1,13 @@
-// motion service adapters: deploy/config/motion.yaml loads, bad values name file:line:key, and
-// Image <-> grey frame / mask conversions are exact (strides, encodings, checksums).
+// motion service adapters: deploy/config/motion.yaml loads and bad values name file:line:key
+// (the Image conversions moved to tests/unit/wire/test_image.cpp).
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <cstring>
-#include <memory>
 #include <string>
 
-#include <opencv2/imgproc.hpp>
-
-#include "conversion.hpp"
 #include "deployed_config.hpp"
 #include "evfuse/config/document.hpp"
-#include "evfuse/core/checksum.hpp"
 #include "params.hpp"
 
 namespace evfuse::motion {
@@ -77,85 +71,6 @@ TEST(MotionParams, BadValuesNameFileLineAndKey) {
             "motion.yaml:" + std::to_string(kFile.line_of("width: 1920")) +
                 ": key 'input.width': expected width x height <= 6912000 (the mask must fit an "
                 "Image)");
-}
-
-/// @brief A heap Image (the type is 6.9 MB) filled from `m` with row padding `pad` bytes.
-std::unique_ptr<msg::Image> image_of(const cv::Mat& m, std::uint32_t encoding, int pad) {
-  auto img = std::make_unique<msg::Image>();
-  const auto row = static_cast<std::uint32_t>(m.cols * m.channels());
-  img->width(static_cast<std::uint32_t>(m.cols));
-  img->height(static_cast<std::uint32_t>(m.rows));
-  img->step(row + static_cast<std::uint32_t>(pad));
-  img->encoding(encoding);
-  img->data_size(img->step() * static_cast<std::uint32_t>(m.rows));
-  for (int r = 0; r < m.rows; ++r) {
-    std::memcpy(img->data().data() + static_cast<std::size_t>(r) * img->step(), m.ptr(r), row);
-  }
-  return img;
-}
-
-cv::Mat pattern(int type) {
-  cv::Mat m(37, 53, type);
-  cv::randu(m, 0, 256);
-  return m;
-}
-
-TEST(MotionConversion, Bgr8AndMono8WithRowPadding) {
-  const cv::Mat bgr = pattern(CV_8UC3);
-  cv::Mat expected;
-  cv::cvtColor(bgr, expected, cv::COLOR_BGR2GRAY);
-  cv::Mat gray;
-  ASSERT_EQ(from_msg(*image_of(bgr, EVFUSE_ENCODING_BGR8, 5), bgr.size(), gray), ImageCheck::kOk);
-  EXPECT_EQ(cv::countNonZero(gray != expected), 0);
-  const cv::Mat mono = pattern(CV_8UC1);
-  auto img = image_of(mono, EVFUSE_ENCODING_MONO8, 3);
-  ASSERT_EQ(from_msg(*img, mono.size(), gray), ImageCheck::kOk);
-  EXPECT_EQ(cv::countNonZero(gray != mono), 0);
-  img->data()[0] ^= 0xFF;  // gray owns its pixels
-  EXPECT_EQ(gray.at<std::uint8_t>(0, 0), mono.at<std::uint8_t>(0, 0));
-}
-
-TEST(MotionConversion, RejectsOtherEncodingsSizesAndBadStrides) {
-  const cv::Mat mono = pattern(CV_8UC1);
-  cv::Mat gray;
-  EXPECT_EQ(from_msg(*image_of(mono, EVFUSE_ENCODING_BAYER_RG8, 0), mono.size(), gray),
-            ImageCheck::kBadEncoding);
-  EXPECT_EQ(from_msg(*image_of(mono, EVFUSE_ENCODING_MONO8, 0), {54, 37}, gray),
-            ImageCheck::kBadSize);
-  auto img = image_of(mono, EVFUSE_ENCODING_MONO8, 0);
-  img->step(52);  // shorter than a row
-  EXPECT_EQ(from_msg(*img, mono.size(), gray), ImageCheck::kMalformed);
-  img = image_of(mono, EVFUSE_ENCODING_MONO8, 0);
-  img->data_size(img->data_size() - 1);  // last row incomplete
-  EXPECT_EQ(from_msg(*img, mono.size(), gray), ImageCheck::kMalformed);
-  const cv::Mat bgr = pattern(CV_8UC3);
-  img = image_of(bgr, EVFUSE_ENCODING_BGR8, 0);
-  img->encoding(EVFUSE_ENCODING_MONO8);  // fine as MONO8: step covers a row
-  EXPECT_EQ(from_msg(*img, bgr.size(), gray), ImageCheck::kOk);
-  img->encoding(EVFUSE_ENCODING_BGR8);
-  img->step(static_cast<std::uint32_t>(bgr.cols));  // a MONO8 stride for BGR8 data
-  EXPECT_EQ(from_msg(*img, bgr.size(), gray), ImageCheck::kMalformed);
-  EXPECT_TRUE(gray.empty() || gray.size() == bgr.size());
-}
-
-TEST(MotionConversion, MaskToMsgKeepsStampAndChecksum) {
-  cv::Mat mask = pattern(CV_8UC1) > 128;
-  auto out = std::make_unique<msg::Image>();
-  const ImageOrigin origin{from_wire_ns(1'700'000'000'123'456'789ULL), 991};
-  to_msg(mask, origin, 42, 7, *out);
-  EXPECT_EQ(out->header().stamp_ns(), 1'700'000'000'123'456'789ULL);
-  EXPECT_EQ(out->source_frame_id(), 991U);
-  EXPECT_EQ(out->header().seq(), 42U);
-  EXPECT_EQ(out->header().sensor_id(), 7U);
-  EXPECT_EQ(out->encoding(), EVFUSE_ENCODING_MONO8);
-  EXPECT_EQ(out->width(), 53U);
-  EXPECT_EQ(out->height(), 37U);
-  EXPECT_EQ(out->step(), 53U);
-  EXPECT_EQ(out->data_size(), 53U * 37U);
-  EXPECT_EQ(out->checksum(), checksum64({out->data().data(), out->data_size()}));
-  cv::Mat back;
-  ASSERT_EQ(from_msg(*out, mask.size(), back), ImageCheck::kOk);
-  EXPECT_EQ(cv::countNonZero(back != mask), 0);
 }
 
 }  // namespace

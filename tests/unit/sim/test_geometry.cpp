@@ -1,5 +1,5 @@
-// Geometry of the rig and the anti-aliased rasteriser: transform parsing and checks, the default
-// transform's shape, and sub-pixel edge positions.
+// Geometry of the rig and the anti-aliased rasteriser: the default transform's shape and
+// sub-pixel edge positions (transform parsing and checks: tests/unit/geometry).
 
 #include <gtest/gtest.h>
 
@@ -11,48 +11,24 @@
 namespace evfuse::sim {
 namespace {
 
-TEST(Transform, ParsesNineNumbersRowMajor) {
-  const auto t = parse_transform("2.5, 0, 100  0 2.5 -20;0,0,1");
-  ASSERT_TRUE(t.ok()) << t.error().message;
-  EXPECT_DOUBLE_EQ((*t)(0, 0), 2.5);
-  EXPECT_DOUBLE_EQ((*t)(0, 2), 100);
-  EXPECT_DOUBLE_EQ((*t)(1, 2), -20);
-  EXPECT_DOUBLE_EQ((*t)(2, 2), 1);
-  EXPECT_NE(parse_transform("1 2 3").error().message.find("expected 9 numbers"), std::string::npos);
-  EXPECT_NE(parse_transform("1 2 3 4 5 6 7 8 x").error().message.find("'x' is not a number"),
-            std::string::npos);
-}
-
-TEST(Transform, ChecksModelInvertibilityAndHorizon) {
-  const cv::Size ev(640, 480);
-  EXPECT_TRUE(check_transform(Mat3(2, 0, 1, 0, 2, 1, 0, 0, 1), TransformModel::kAffine, ev).ok());
-  EXPECT_FALSE(
-      check_transform(Mat3(2, 0, 1, 0, 2, 1, 1e-4, 0, 1), TransformModel::kAffine, ev).ok());
-  EXPECT_TRUE(
-      check_transform(Mat3(2, 0, 1, 0, 2, 1, 1e-4, 0, 1), TransformModel::kHomography, ev).ok());
-  EXPECT_FALSE(check_transform(Mat3(1, 2, 0, 2, 4, 0, 0, 0, 1), TransformModel::kHomography, ev)
-                   .ok());  // singular
-  EXPECT_FALSE(
-      check_transform(Mat3(1, 0, 0, 0, 1, 0, -0.01, 0, 1), TransformModel::kHomography, ev).ok());
-}
-
 TEST(Transform, DefaultIsCloseToThePapersRig) {
   const cv::Size ev(640, 480), rgb(1920, 1200);
-  const Mat3 t = default_event_to_rgb(ev, rgb, TransformModel::kHomography, 1.0);
-  EXPECT_TRUE(check_transform(t, TransformModel::kHomography, ev).ok());
+  const Mat3 t = default_event_to_rgb(ev, rgb, geometry::TransformModel::kHomography, 1.0);
+  EXPECT_TRUE(geometry::check_transform(t, geometry::TransformModel::kHomography, ev).ok());
   // Scale about 2.5: one event pixel near the centre spans about 2.5 RGB pixels.
-  const cv::Point2d a = project(t, {319.5, 239.5});
-  const cv::Point2d b = project(t, {320.5, 239.5});
+  const cv::Point2d a = geometry::apply(t, {319.5, 239.5});
+  const cv::Point2d b = geometry::apply(t, {320.5, 239.5});
   EXPECT_NEAR(std::hypot(b.x - a.x, b.y - a.y), 2.5, 0.05);
   // The event centre lands 2 % right and 1 % above the RGB centre.
   EXPECT_NEAR(a.x, 959.5 + 38.4, 1.0);
   EXPECT_NEAR(a.y, 599.5 - 12.0, 1.0);
-  const Mat3 affine = default_event_to_rgb(ev, rgb, TransformModel::kAffine, 1.0);
-  EXPECT_TRUE(check_transform(affine, TransformModel::kAffine, ev).ok());
+  const Mat3 affine = default_event_to_rgb(ev, rgb, geometry::TransformModel::kAffine, 1.0);
+  EXPECT_TRUE(geometry::check_transform(affine, geometry::TransformModel::kAffine, ev).ok());
   // Scaling the RGB image scales the transform's output.
-  const Mat3 half = default_event_to_rgb(ev, {960, 600}, TransformModel::kHomography, 1.0);
-  const cv::Point2d h = project(half, {100, 50});
-  const cv::Point2d f = project(t, {100, 50});
+  const Mat3 half =
+      default_event_to_rgb(ev, {960, 600}, geometry::TransformModel::kHomography, 1.0);
+  const cv::Point2d h = geometry::apply(half, {100, 50});
+  const cv::Point2d f = geometry::apply(t, {100, 50});
   EXPECT_NEAR(h.x, (f.x - 959.5) / 2 + 479.5, 1e-9);
   EXPECT_NEAR(h.y, (f.y - 599.5) / 2 + 299.5, 1e-9);
 }

@@ -101,7 +101,7 @@ EdgeDistance edge_distance(const std::vector<EdgeFrame>& frames, const Mat3& eve
   for (const auto& f : frames) {
     for (const auto& e : f.events) {
       const cv::Point2d p =
-          project(event_to_rgb, {static_cast<double>(e.x), static_cast<double>(e.y)});
+          geometry::apply(event_to_rgb, {static_cast<double>(e.x), static_cast<double>(e.y)});
       if (p.x < 0 || p.y < 0 || p.x >= f.dist.cols - 1 || p.y >= f.dist.rows - 1) continue;
       if (f.region.at<std::uint8_t>(static_cast<int>(p.y), static_cast<int>(p.x)) == 0) continue;
       sum += bilinear(f.dist, p);

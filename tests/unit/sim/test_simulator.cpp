@@ -242,7 +242,7 @@ TEST(Simulator, RejectsBadParameters) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("--rgb-fps"), std::string::npos) << r.error().message;
   p = test::small_params(Illumination::kDay, 0.1);
-  p.model = TransformModel::kAffine;
+  p.model = geometry::TransformModel::kAffine;
   p.transform = Mat3(2, 0, 0, 0, 2, 0, 1e-3, 0, 1);
   r = simulate(p, dir.path);
   ASSERT_FALSE(r.ok());
@@ -263,7 +263,7 @@ TEST(Simulator, CalibrationFileHoldsTheTransformUsed) {
   SimParams p = test::small_params(Illumination::kDay, 0.1);
   p.rgb_size = {320, 200};
   p.transform = Mat3(0.45, 0.01, 12.5, -0.01, 0.45, -3.25, 0, 0, 1);
-  p.model = TransformModel::kAffine;
+  p.model = geometry::TransformModel::kAffine;
   ASSERT_TRUE(simulate(p, dir.path).ok());
   std::ifstream in(dir.path / "calibration_gt.yaml");
   std::string line, transform, model;

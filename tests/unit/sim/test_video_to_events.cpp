@@ -18,7 +18,7 @@ TEST(VideoToEvents, ConvertsARealVideo) {
   p.video = kVideo;
   p.seconds = 2;
   p.transform = Mat3(1.05, 0.02, 40, -0.02, 1.05, 30, 0, 0, 1);
-  p.model = TransformModel::kAffine;
+  p.model = geometry::TransformModel::kAffine;
   auto r = video_to_events(p, dir.path);
   ASSERT_TRUE(r.ok()) << r.error().message;
   const auto rows = test::read_timestamps(dir.path / "rgb_timestamps.csv");

@@ -6,7 +6,7 @@
 #include <string>
 
 #include "evfuse/config/document.hpp"
-#include "evfuse/vision/motion_config.hpp"
+#include "evfuse/vision/config.hpp"
 
 namespace evfuse::vision {
 namespace {

@@ -1,8 +1,8 @@
 #pragma once
 /// @file
-/// @brief YAML of the calibration: CalibrationParams from deploy/config/calibration.yaml (every
-/// key required, unknown keys are errors), the result file written by `evfuse calibrate`, and
-/// the ground-truth files read by `evfuse calibrate --eval`.
+/// @brief YAML of the calibration: CalibrationParams from deploy/config/calibration_algorithm.yaml
+/// (every key required, unknown keys are errors), the result file written by `evfuse calibrate`,
+/// and the ground-truth files read by `evfuse calibrate --eval`.
 
 #include <filesystem>
 #include <vector>
@@ -14,8 +14,8 @@
 
 namespace evfuse::calib {
 
-/// @brief The `calibration:` map of deploy/config/calibration.yaml (see that file for keys and
-/// units). Throws config::ConfigError for a missing key, a wrong type or an unknown name.
+/// @brief The `calibration:` map of deploy/config/calibration_algorithm.yaml (see that file for
+/// keys and units). Throws config::ConfigError for a missing key, a wrong type or an unknown name.
 CalibrationParams calibration_from_yaml(const config::Node& n);
 
 /// @brief The file's root: `calibration:` only.

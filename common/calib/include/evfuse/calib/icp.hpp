@@ -8,7 +8,7 @@
 #include <opencv2/core.hpp>
 
 #include "evfuse/calib/transform.hpp"
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace evfuse::calib {
 
@@ -51,7 +51,8 @@ class Icp {
   /// @brief Builds the refiner; `params` must validate (throws std::invalid_argument).
   explicit Icp(const Params& params);
   /// @brief Refines `initial` on `frames`.
-  Result process(Model model, const std::vector<EdgeFrame>& frames, const Mat3& initial) const;
+  Result process(geometry::TransformModel model, const std::vector<EdgeFrame>& frames,
+                 const Mat3& initial) const;
 
  private:
   Params params_;

@@ -11,7 +11,7 @@
 
 #include "evfuse/calib/dbscan.hpp"
 #include "evfuse/calib/transform.hpp"
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace evfuse::calib {
 

@@ -19,7 +19,7 @@
 #include <opencv2/core.hpp>
 
 #include "evfuse/calib/transform.hpp"
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace evfuse::calib {
 
@@ -73,7 +73,7 @@ class PhotometricRefiner {
   /// view appears at u + shift) back onto the nominal view (bilinear, border replicated).
   void unshake(const cv::Mat& log_img, cv::Point2d shift, cv::Mat& out) const;
   /// @brief Refines `initial` (event px -> full-resolution RGB px).
-  Result process(Model model, const std::vector<PhotometricInterval>& intervals,
+  Result process(geometry::TransformModel model, const std::vector<PhotometricInterval>& intervals,
                  const Mat3& initial, cv::Size event_size) const;
   /// @brief The configuration in use.
   const Params& params() const noexcept { return params_; }

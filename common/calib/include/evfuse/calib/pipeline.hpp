@@ -24,7 +24,7 @@
 #include "evfuse/calib/matching.hpp"
 #include "evfuse/calib/photometric.hpp"
 #include "evfuse/calib/transform.hpp"
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
 
@@ -43,9 +43,9 @@ enum class CalibStatus : std::uint8_t {
 /// @brief "ok", "no_frames", "no_events", "no_motion", "too_few_pairs", "degenerate".
 std::string_view to_string(CalibStatus s);
 
-/// @brief Every setting of the calibration (deploy/config/calibration.yaml).
+/// @brief Every setting of the calibration (deploy/config/calibration_algorithm.yaml).
 struct CalibrationParams {
-  Model model = Model::kHomography;
+  geometry::TransformModel model = geometry::TransformModel::kHomography;
   EventEdgeExtractor::Params event_edges;
   RgbEdgeExtractor::Params rgb_edges;
   ShakeEstimator::Params stabilise;
@@ -93,7 +93,7 @@ struct DebugFrame {
 struct CalibrationResult {
   CalibStatus status = CalibStatus::kNoFrames;
   std::string message;  ///< One line: why, for a status other than ok.
-  Model model = Model::kHomography;
+  geometry::TransformModel model = geometry::TransformModel::kHomography;
   Mat3 transform = Mat3::eye();         ///< Final (photometric when accepted, else edge chain).
   Mat3 edge_transform = Mat3::eye();    ///< RANSAC + ICP.
   Mat3 ransac_transform = Mat3::eye();  ///< RANSAC alone.

@@ -1,32 +1,25 @@
 #pragma once
 /// @file
-/// @brief Event pixel -> RGB pixel transforms (affine or homography): least-squares fits,
-/// RANSAC, and the comparison of two transforms over the event image.
+/// @brief Fitting event pixel -> RGB pixel transforms (affine or homography): least-squares
+/// fits, RANSAC, and the comparison of two transforms over the event image. The model, the
+/// application of a transform and its checks: evfuse/geometry/transform.hpp.
 ///
 /// Pixel convention (both images): the centre of pixel (i, j) is the coordinate (i, j).
 
 #include <cstdint>
 #include <optional>
 #include <span>
-#include <string_view>
 #include <vector>
 
 #include <opencv2/core.hpp>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
+#include "evfuse/geometry/transform.hpp"
 
 namespace evfuse::calib {
 
 /// @brief A 3x3 transform acting on (x, y, 1).
 using Mat3 = cv::Matx33d;
-
-/// @brief The family of the event -> RGB transform.
-enum class Model : std::uint8_t { kAffine, kHomography };
-
-/// @brief "affine" or "homography"; nullopt otherwise.
-std::optional<Model> parse_model(std::string_view text);
-/// @brief The spelling parse_model() accepts.
-std::string_view to_string(Model model);
 
 /// @brief One correspondence: an event pixel and the RGB pixel it maps to.
 struct PointPair {
@@ -35,9 +28,7 @@ struct PointPair {
   int frame = -1;  ///< RGB frame index it came from (-1 = unknown).
 };
 
-/// @brief Applies `t` to `p` (with the homogeneous division).
-cv::Point2d apply(const Mat3& t, cv::Point2d p);
-/// @brief |apply(t, pair.event) - pair.rgb|.
+/// @brief |geometry::apply(t, pair.event) - pair.rgb|.
 double transfer_error(const Mat3& t, const PointPair& pair);
 /// @brief Mean transfer error over `pairs` (0 when empty).
 double mean_transfer_error(const Mat3& t, std::span<const PointPair> pairs);
@@ -45,10 +36,10 @@ double mean_transfer_error(const Mat3& t, std::span<const PointPair> pairs);
 /// @brief Least-squares fit of `model` to `pairs` (affine: linear least squares; homography:
 /// normalised DLT followed by Gauss-Newton on the transfer error). nullopt when the pairs do not
 /// determine the model (too few, collinear, or a singular result).
-std::optional<Mat3> fit_transform(Model model, std::span<const PointPair> pairs);
+std::optional<Mat3> fit_transform(geometry::TransformModel model, std::span<const PointPair> pairs);
 
 /// @brief Minimal number of pairs that determine `model` (3 or 4).
-int minimal_pairs(Model model);
+int minimal_pairs(geometry::TransformModel model);
 
 /// @brief How two transforms differ over the event image: distances in RGB pixels between
 /// the points mapped by each, on a grid of the event image.
@@ -91,7 +82,7 @@ class Ransac {
   /// @brief Builds the estimator; `params` must validate (throws std::invalid_argument).
   explicit Ransac(const Params& params);
   /// @brief Estimates `model` from `pairs`.
-  Result process(Model model, std::span<const PointPair> pairs) const;
+  Result process(geometry::TransformModel model, std::span<const PointPair> pairs) const;
 
  private:
   Params params_;

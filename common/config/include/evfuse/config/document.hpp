@@ -25,18 +25,11 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/result.hpp"
 #include "evfuse/core/time.hpp"
 
 namespace evfuse::config {
-
-/// @brief One problem found by Params::validate(): the full key path and what was expected.
-struct Issue {
-  std::string key;
-  std::string message;
-};
-/// @brief The result of Params::validate(); empty when valid.
-using Issues = std::vector<Issue>;
 
 /// @brief Thrown while reading a document; what() is the one-line "file:line: key 'k': msg".
 class ConfigError : public std::runtime_error {
@@ -120,13 +113,5 @@ template <class P>
 Result<P> load(const std::filesystem::path& file) {
   return load<P>(Document::open(file));
 }
-
-/// @brief Appends an issue when `value` is not > 0.
-void require_positive(Issues& issues, const std::string& key, double value);
-/// @brief Appends an issue when `value` is outside [lo, hi].
-void require_range(Issues& issues, const std::string& key, double value, double lo, double hi);
-/// @brief Appends an issue when `value` is not one of `allowed`.
-void require_one_of(Issues& issues, const std::string& key, const std::string& value,
-                    const std::vector<std::string>& allowed);
 
 }  // namespace evfuse::config

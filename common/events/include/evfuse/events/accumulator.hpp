@@ -14,7 +14,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
 

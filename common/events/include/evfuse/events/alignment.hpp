@@ -13,7 +13,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 
 namespace evfuse::events {
@@ -38,7 +38,8 @@ class EventAligner {
     double fill = 127.0;                         ///< Value of unmapped RGB pixels.
 
     /// @brief Checks sizes, an invertible K with positive focal lengths, a supported number of
-    /// distortion coefficients and an invertible transform.
+    /// distortion coefficients and the transform (geometry::check_transform() as a homography:
+    /// finite, invertible, the event image in front of its horizon).
     config::Issues validate() const;
   };
 

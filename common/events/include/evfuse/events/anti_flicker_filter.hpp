@@ -8,9 +8,10 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
+#include "evfuse/events/filter.hpp"
 
 namespace evfuse::events {
 
@@ -83,5 +84,7 @@ class AntiFlickerFilter {
   std::size_t cells_x_ = 0;
   std::vector<Cell> cells_;
 };
+
+static_assert(EventFilter<AntiFlickerFilter>);
 
 }  // namespace evfuse::events

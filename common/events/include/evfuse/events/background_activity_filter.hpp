@@ -7,9 +7,10 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
+#include "evfuse/events/filter.hpp"
 
 namespace evfuse::events {
 
@@ -47,5 +48,7 @@ class BackgroundActivityFilter {
   // support_[cell] = latest time at which a neighbour of that pixel fired (padded by 1).
   std::vector<std::int64_t> support_;
 };
+
+static_assert(EventFilter<BackgroundActivityFilter>);
 
 }  // namespace evfuse::events

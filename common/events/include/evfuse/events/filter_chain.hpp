@@ -1,13 +1,14 @@
 #pragma once
 /// @file
 /// @brief FilterChain: the optional event filters applied in a fixed order (anti-flicker,
-/// refractory, background activity, spatiotemporal, ROI), configured from YAML.
+/// refractory, background activity, spatiotemporal, ROI); read from YAML by
+/// filter_chain_from_yaml() (evfuse/events/config.hpp).
 
 #include <optional>
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/events/accumulator.hpp"
 #include "evfuse/events/anti_flicker_filter.hpp"
 #include "evfuse/events/background_activity_filter.hpp"
@@ -26,20 +27,8 @@ struct FilterChainParams {
   std::optional<SpatiotemporalFilter::Params> spatiotemporal;
   std::optional<RoiFilter::Params> roi;
 
-  /// @brief Reads the `filters:` section (each filter a map with `enabled`), for `sensor`.
-  static FilterChainParams from_yaml(const config::Node& filters, SensorSize sensor);
   config::Issues validate() const;
 };
-
-/// @brief Reads an `accumulation:` map: kind, window_s, frame_rate_hz (0 = requested times only),
-/// skip_empty, tau_s, signed_polarity.
-Accumulator::Params accumulator_from_yaml(const config::Node& n, SensorSize sensor);
-
-/// @brief Reads a `time_guard:` map: clamp_back_s, max_jump_s, confirm_s.
-TimeGuard::Params time_guard_from_yaml(const config::Node& n);
-
-/// @brief Reads an `anti_flicker:` map (without `enabled`).
-AntiFlickerFilter::Params anti_flicker_from_yaml(const config::Node& n, SensorSize sensor);
 
 /// @brief Runs the configured filters over spans of events; state persists across calls.
 class FilterChain {

@@ -7,7 +7,7 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 
 namespace evfuse::events {

@@ -7,9 +7,10 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
+#include "evfuse/events/filter.hpp"
 
 namespace evfuse::events {
 
@@ -43,5 +44,7 @@ class RefractoryFilter {
   Params params_;
   std::vector<std::int64_t> last_kept_;
 };
+
+static_assert(EventFilter<RefractoryFilter>);
 
 }  // namespace evfuse::events

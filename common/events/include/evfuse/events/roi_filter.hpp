@@ -7,8 +7,9 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
+#include "evfuse/events/filter.hpp"
 
 namespace evfuse::events {
 
@@ -62,5 +63,7 @@ class RoiFilter {
   Params params_;
   std::vector<std::uint8_t> keep_;  // per-pixel 1 = keep
 };
+
+static_assert(EventFilter<RoiFilter>);
 
 }  // namespace evfuse::events

@@ -8,9 +8,10 @@
 #include <span>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/event.hpp"
 #include "evfuse/core/time.hpp"
+#include "evfuse/events/filter.hpp"
 
 namespace evfuse::events {
 
@@ -65,5 +66,7 @@ class SpatiotemporalFilter {
   std::size_t head_ = 0;
   std::size_t size_ = 0;
 };
+
+static_assert(EventFilter<SpatiotemporalFilter>);
 
 }  // namespace evfuse::events

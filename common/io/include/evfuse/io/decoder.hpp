@@ -1,7 +1,9 @@
 #pragma once
 /// @file
 /// @brief Streaming decoders for event files: byte chunks in (split anywhere, even mid-word),
-/// CD events and trigger edges appended to caller-owned vectors out.
+/// CD events and trigger edges appended to caller-owned vectors out. This header holds the
+/// common interface and make_decoder(); each format's decoder has its own header
+/// (evt2_decoder.hpp, evt21_decoder.hpp, evt3_decoder.hpp, dat_decoder.hpp, text_decoder.hpp).
 ///
 /// Conventions shared by every decoder:
 /// - Output is appended; the caller clears and reuses its vectors (no per-event allocation).
@@ -19,7 +21,6 @@
 #include <cstdint>
 #include <memory>
 #include <span>
-#include <string>
 #include <vector>
 
 #include "evfuse/core/event.hpp"
@@ -77,112 +78,7 @@ struct WordCarry {
   std::size_t size = 0;
 };
 
-/// @brief Prophesee EVT 2.0 (32-bit words: CD_OFF, CD_ON, EVT_TIME_HIGH, EXT_TRIGGER, OTHERS,
-/// CONTINUED). Time = TIME_HIGH (28 bits) << 6 | 6-bit LSB, wrapping every 2^34 us.
-class Evt2Decoder final : public Decoder {
- public:
-  explicit Evt2Decoder(SensorSize geometry = {}) noexcept : Decoder(geometry) {}
-  void decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
-              std::vector<TriggerEvent>& triggers) override;
-  void finish(std::vector<Event>& events, std::vector<TriggerEvent>& triggers) override;
-  void reset() override;
-  Format format() const noexcept override { return Format::kEvt2; }
-
- private:
-  void decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
-                    std::vector<TriggerEvent>& triggers);
-  WordCarry<4> carry_;
-  std::int64_t time_high_ = 0;  ///< Extended TIME_HIGH (28-bit field plus wraps).
-  bool synced_ = false;
-};
-
-/// @brief Prophesee EVT 2.1 (64-bit words, stored as one little-endian u64: bits 63..60 type,
-/// 59..54 time LSB, 53..43 x base, 42..32 y, 31..0 valid mask for x base + i).
-class Evt21Decoder final : public Decoder {
- public:
-  explicit Evt21Decoder(SensorSize geometry = {}) noexcept : Decoder(geometry) {}
-  void decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
-              std::vector<TriggerEvent>& triggers) override;
-  void finish(std::vector<Event>& events, std::vector<TriggerEvent>& triggers) override;
-  void reset() override;
-  Format format() const noexcept override { return Format::kEvt21; }
-
- private:
-  void decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
-                    std::vector<TriggerEvent>& triggers);
-  WordCarry<8> carry_;
-  std::int64_t time_high_ = 0;
-  bool synced_ = false;
-};
-
-/// @brief Prophesee EVT 3.0 (16-bit stateful words: ADDR_Y, ADDR_X, VECT_BASE_X, VECT_12,
-/// VECT_8, TIME_LOW, TIME_HIGH, EXT_TRIGGER, CONTINUED_4/12, OTHERS). Time = TIME_HIGH << 12 |
-/// TIME_LOW (24 bits), wrapping every 16.777216 s; TIME_LOW is taken as given.
-class Evt3Decoder final : public Decoder {
- public:
-  explicit Evt3Decoder(SensorSize geometry = {}) noexcept : Decoder(geometry) {}
-  void decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
-              std::vector<TriggerEvent>& triggers) override;
-  void finish(std::vector<Event>& events, std::vector<TriggerEvent>& triggers) override;
-  void reset() override;
-  Format format() const noexcept override { return Format::kEvt3; }
-
- private:
-  void decode_words(const std::uint8_t* p, std::size_t n, std::vector<Event>& events,
-                    std::vector<TriggerEvent>& triggers);
-  WordCarry<2> carry_;
-  std::vector<Event> stage_;    ///< Staging area for one block of words (allocated once).
-  std::int64_t time_high_ = 0;  ///< Extended TIME_HIGH (12-bit field plus wraps).
-  std::int64_t time_ = 0;       ///< time_high_ << 12 | time_low_.
-  std::uint16_t time_low_ = 0;
-  std::uint16_t y_ = 0;
-  std::uint16_t base_x_ = 0;
-  Polarity vect_polarity_ = Polarity::kOff;
-  bool synced_ = false;
-};
-
-/// @brief Prophesee DAT Event2D payload (8-byte records: u32 t in us, u32 x bits 0..13, y bits
-/// 14..27, polarity bit 28). The 32-bit time is extended across wraps like the RAW formats.
-class DatDecoder final : public Decoder {
- public:
-  explicit DatDecoder(SensorSize geometry = {}) noexcept : Decoder(geometry) {}
-  void decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
-              std::vector<TriggerEvent>& triggers) override;
-  void finish(std::vector<Event>& events, std::vector<TriggerEvent>& triggers) override;
-  void reset() override;
-  Format format() const noexcept override { return Format::kDat; }
-
- private:
-  void decode_records(const std::uint8_t* p, std::size_t n, std::vector<Event>& events);
-  WordCarry<8> carry_;
-  std::int64_t wrap_base_ = 0;
-  std::uint32_t last_t_ = 0;
-  bool started_ = false;
-};
-
-/// @brief Text events: one `t x y p` per line (t in us, integers; separated by spaces, tabs or
-/// commas; p is 0/1, or -1 for OFF). Empty lines and lines starting with '#' are ignored; a first
-/// non-numeric line is taken as a column header (skipped_words); other malformed lines are errors.
-class TextDecoder final : public Decoder {
- public:
-  explicit TextDecoder(SensorSize geometry = {}) noexcept : Decoder(geometry) {}
-  void decode(std::span<const std::uint8_t> chunk, std::vector<Event>& events,
-              std::vector<TriggerEvent>& triggers) override;
-  void finish(std::vector<Event>& events, std::vector<TriggerEvent>& triggers) override;
-  void reset() override;
-  Format format() const noexcept override { return Format::kText; }
-
-  /// @brief Longest accepted line; longer lines are one error each.
-  static constexpr std::size_t kMaxLine = 256;
-
- private:
-  void decode_line(std::string_view line, std::vector<Event>& events);
-  std::string line_;
-  bool overlong_ = false;
-  bool seen_data_ = false;
-};
-
-/// @brief A decoder for `format` (nullptr for kUnknown).
+/// @brief A decoder for `format` (nullptr for kUnknown): one of the per-format decoders.
 std::unique_ptr<Decoder> make_decoder(Format format, SensorSize geometry = {});
 
 }  // namespace evfuse::io

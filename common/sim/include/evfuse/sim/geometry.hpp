@@ -1,51 +1,27 @@
 #pragma once
 /// @file
 /// @brief Planar geometry of the simulated rig: 3x3 homographies world (ground plane, cm) ->
-/// image pixels, the event -> RGB transform and its parsing.
+/// image pixels and the default event -> RGB transform (the transform type, its application and
+/// checks: evfuse/geometry/transform.hpp).
 ///
 /// Pixel convention (both cameras, every transform here): the centre of pixel (i, j) is at the
 /// coordinate (i, j); pixel (i, j) covers [i - 0.5, i + 0.5] x [j - 0.5, j + 0.5].
 
-#include <optional>
-#include <string>
-#include <string_view>
-#include <vector>
-
 #include <opencv2/core.hpp>
 
-#include "evfuse/core/result.hpp"
+#include "evfuse/geometry/transform.hpp"
 
 namespace evfuse::sim {
 
 /// @brief A 3x3 projective transform acting on (x, y, 1).
 using Mat3 = cv::Matx33d;
 
-/// @brief Which family the event -> RGB transform belongs to.
-enum class TransformModel { kAffine, kHomography };
-
-/// @brief "affine" or "homography"; nullopt for anything else.
-std::optional<TransformModel> parse_transform_model(std::string_view text);
-/// @brief The name parse_transform_model() accepts.
-std::string_view to_string(TransformModel model);
-
-/// @brief Applies `h` to `p` (with the homogeneous division).
-cv::Point2d project(const Mat3& h, cv::Point2d p);
-/// @brief Applies `h` to every point of `pts`.
-std::vector<cv::Point2d> project(const Mat3& h, const std::vector<cv::Point2d>& pts);
-
-/// @brief Parses 9 numbers separated by commas and/or blanks, row-major.
-Result<Mat3> parse_transform(const std::string& text);
-
-/// @brief Checks an event -> RGB transform: finite, invertible, an affine one has last row
-/// (0, 0, 1), and the projective denominator stays positive over the whole event image.
-Status check_transform(const Mat3& t, TransformModel model, cv::Size event_size);
-
 /// @brief The default event -> RGB transform: the event image, scaled by
 /// fill * min(rgb.w / event.w, rgb.h / event.h), rotated by 0.7 degrees about its centre and
 /// shifted by (+2 %, -1 %) of the RGB size from the centre of the RGB image; the homography adds
 /// a slight perspective (the scale changes by about 1.3 % across the event image).
 /// fill = 1 gives a scale of 2.5 for 640x480 -> 1920x1200, close to the paper's rig.
-Mat3 default_event_to_rgb(cv::Size event_size, cv::Size rgb_size, TransformModel model,
+Mat3 default_event_to_rgb(cv::Size event_size, cv::Size rgb_size, geometry::TransformModel model,
                           double fill);
 
 /// @brief The simulated RGB camera: world (cm, x east, y south, origin at the centre of the

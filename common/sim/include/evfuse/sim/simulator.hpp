@@ -23,7 +23,7 @@
 #include <string>
 #include <vector>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 #include "evfuse/core/result.hpp"
 #include "evfuse/core/time.hpp"
 #include "evfuse/sim/event_generator.hpp"
@@ -48,7 +48,7 @@ struct SimParams {
   cv::Size event_size{640, 480};
   Microseconds event_step{1000};  ///< Sampling period of the event view's log intensity.
   std::optional<Mat3> transform;  ///< Event -> RGB; default_event_to_rgb(fill 1) when unset.
-  TransformModel model = TransformModel::kHomography;
+  geometry::TransformModel model = geometry::TransformModel::kHomography;
   double shake_px = 0;             ///< RGB camera shake amplitude, px (0 = off).
   bool noise = true;               ///< RGB sensor noise, event background noise and hot pixels.
   double background_rate_hz = -1;  ///< Event noise per pixel; < 0 = per scene (0.05/0.2/0.5).
@@ -85,7 +85,7 @@ struct VideoParams {
   std::filesystem::path video;
   cv::Size event_size{640, 480};
   std::optional<Mat3> transform;  ///< Event -> video pixel; default_event_to_rgb(fill 0.9).
-  TransformModel model = TransformModel::kHomography;
+  geometry::TransformModel model = geometry::TransformModel::kHomography;
   double seconds = 0;  ///< 0 = the whole video.
   double fps = 0;      ///< 0 = the video's own rate.
   bool noise = true;

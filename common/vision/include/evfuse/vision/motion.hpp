@@ -16,7 +16,7 @@
 
 #include <opencv2/core.hpp>
 
-#include "evfuse/config/document.hpp"
+#include "evfuse/config/issues.hpp"
 
 namespace cv {
 class BackgroundSubtractorKNN;

@@ -28,4 +28,10 @@ struct ServiceInfo {
 std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& info,
                                       int& exit_code);
 
+class StopSignal;
+
+/// @brief A service's whole main(): parses argv, installs the stop signal, calls `run`.
+int service_main(int argc, char** argv, const ServiceInfo& info,
+                 int (*run)(const ServiceArgs&, StopSignal&));
+
 }  // namespace evfuse::service

@@ -24,7 +24,9 @@
 #include "evfuse/config/common_params.hpp"
 #include "evfuse/config/document.hpp"
 #include "evfuse/dds/participant.hpp"
+#include "evfuse/dds/waitset.hpp"
 #include "evfuse/service/args.hpp"
+#include "evfuse/service/exit_code.hpp"
 #include "evfuse/service/health.hpp"
 #include "evfuse/service/stop.hpp"
 
@@ -53,6 +55,11 @@ class Runtime {
   bool stop_requested() const;
   /// @brief Sleeps up to `d`, waking early on a stop request.
   bool wait_for_stop(Nanoseconds d);
+  /// @brief Waits on the inputs attached to `ws` up to `timeout` (never past --run-for's end).
+  /// Call watch() once first so that a stop or user request (SIGUSR1) wakes the wait at once.
+  dds::Ready wait(dds::WaitSet& ws, Nanoseconds timeout);
+  /// @brief Wakes `ws` on every stop or user request while the returned listener lives.
+  StopSignal::Listener watch(dds::WaitSet& ws);
 
  private:
   Runtime(StopSignal& stop, config::ServiceSection service, const ServiceArgs& args);
@@ -82,16 +89,16 @@ int run(const ServiceArgs& args, StopSignal& stop,
   auto params = config::load<P>(args.config);
   if (!params) {
     std::cerr << params.error().message << std::endl;
-    return 2;
+    return kExitConfig;
   }
   if (args.check_config) {
     std::cout << args.config.string() << ": OK" << std::endl;
-    return 0;
+    return kExitOk;
   }
   auto rt = Runtime::create(params->service, params->dds, args, stop);
   if (!rt) {
     std::cerr << args.config.string() << ": " << rt.error().message << std::endl;
-    return 3;
+    return kExitStartup;
   }
   const int code = body(params.value(), *rt.value());
   rt.value()->log().info("stopped (exit {})", code);

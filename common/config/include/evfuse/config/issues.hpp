@@ -1,0 +1,30 @@
+#pragma once
+/// @file
+/// @brief Validation results without YAML: config::Issue / config::Issues returned by every
+/// Params::validate(), and the range helpers that append to them.
+///
+/// Algorithm headers include this one; only the YAML readers (each library's config.hpp and
+/// common/config) include evfuse/config/document.hpp and so yaml-cpp.
+
+#include <string>
+#include <vector>
+
+namespace evfuse::config {
+
+/// @brief One problem found by Params::validate(): the full key path and what was expected.
+struct Issue {
+  std::string key;
+  std::string message;
+};
+/// @brief The result of Params::validate(); empty when valid.
+using Issues = std::vector<Issue>;
+
+/// @brief Appends an issue when `value` is not > 0.
+void require_positive(Issues& issues, const std::string& key, double value);
+/// @brief Appends an issue when `value` is outside [lo, hi].
+void require_range(Issues& issues, const std::string& key, double value, double lo, double hi);
+/// @brief Appends an issue when `value` is not one of `allowed`.
+void require_one_of(Issues& issues, const std::string& key, const std::string& value,
+                    const std::vector<std::string>& allowed);
+
+}  // namespace evfuse::config

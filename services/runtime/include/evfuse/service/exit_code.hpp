@@ -1,0 +1,16 @@
+#pragma once
+/// @file
+/// @brief The exit codes every service uses (systemd units and tests rely on them).
+
+namespace evfuse::service {
+
+/// @brief Process exit codes.
+enum ExitCode : int {
+  kExitOk = 0,            ///< stopped as asked, or the input ended
+  kExitUsage = 1,         ///< bad command line (CLI11)
+  kExitConfig = 2,        ///< the YAML file is invalid: one line names file, line and key
+  kExitStartup = 3,       ///< a resource could not be opened at start (profiles, topic, source)
+  kExitSourceFailed = 4,  ///< the input failed while running (e.g. an unreadable recording)
+};
+
+}  // namespace evfuse::service

@@ -1,0 +1,148 @@
+// event_frames' core without DDS: frames equal the offline filter chain + accumulator on the
+// same events, stamps follow the packets' sensor -> common clock mapping, RGB stamps request
+// frames, and a new transform is accepted only when invertible.
+
+#include <gtest/gtest.h>
+
+#include <random>
+#include <vector>
+
+#include "deployed_config.hpp"
+#include "frame_builder.hpp"
+
+namespace evfuse::event_frames {
+namespace {
+
+const test::DeployedConfig<Params> kFile("event_frames.yaml");
+
+constexpr std::uint64_t kOrigin = 1'700'000'000'000'000'000ULL;
+
+/// @brief 40 ms of events: a dense moving blob (survives the spatiotemporal filter) plus noise.
+std::vector<Event> stream() {
+  std::mt19937 rng(7);
+  std::vector<Event> ev;
+  for (int t = 0; t < 40'000; t += 2) {
+    const int cx = 100 + t / 200;
+    ev.push_back({Microseconds(t), static_cast<std::uint16_t>(cx + rng() % 4),
+                  static_cast<std::uint16_t>(200 + rng() % 4), Polarity::kOn});
+    if (t % 10 == 0) {
+      ev.push_back({Microseconds(t), static_cast<std::uint16_t>(rng() % 640),
+                    static_cast<std::uint16_t>(rng() % 480), Polarity::kOff});
+    }
+  }
+  return ev;
+}
+
+struct Output {
+  std::vector<cv::Mat> images;
+  std::vector<Microseconds> t;
+  std::vector<Timestamp> stamps;
+};
+
+Output run(const Params& p, const std::vector<Event>& ev, FrameBuilder& b) {
+  Output out;
+  for (int ms = 0; ms < 40; ++ms) {
+    std::vector<Event> packet;
+    for (const Event& e : ev) {
+      if (e.t >= Microseconds(ms * 1000) && e.t < Microseconds(ms * 1000 + 1000)) {
+        packet.push_back(e);
+      }
+    }
+    const Timestamp stamp = from_wire_ns(kOrigin + static_cast<std::uint64_t>(ms) * 1'000'000ULL);
+    b.process(stamp, Microseconds(ms * 1000), Microseconds(ms * 1000 + 1000), packet,
+              [&](const BuiltFrame& f) {
+                out.images.push_back(f.image.clone());
+                out.t.push_back(f.t);
+                out.stamps.push_back(f.stamp);
+              });
+  }
+  (void)p;
+  return out;
+}
+
+TEST(FrameBuilder, FramesEqualTheOfflineChainAndStampsFollowThePackets) {
+  auto p = config::load<Params>(kFile.path());
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  const std::vector<Event> ev = stream();
+  FrameBuilder b(*p);
+  const Output out = run(*p, ev, b);
+  ASSERT_EQ(out.images.size(), 2U);  // 50 Hz over 40 ms
+  events::FilterChain chain(p->filters);
+  events::Accumulator acc(p->accumulation);
+  std::vector<Event> kept;
+  chain.process(ev, kept);
+  std::vector<events::Frame> offline;
+  acc.push(kept, offline);
+  acc.flush(Microseconds(40'000), offline);
+  ASSERT_EQ(offline.size(), out.images.size());
+  for (std::size_t i = 0; i < offline.size(); ++i) {
+    EXPECT_EQ(out.t[i], offline[i].t);
+    EXPECT_EQ(cv::countNonZero(out.images[i] != offline[i].image), 0) << "frame " << i;
+    EXPECT_EQ(to_wire_ns(out.stamps[i]),
+              kOrigin + static_cast<std::uint64_t>(out.t[i].count()) * 1000ULL);
+  }
+  EXPECT_EQ(b.counts().events, ev.size());
+  EXPECT_EQ(b.counts().kept, kept.size());
+  EXPECT_GT(kept.size(), 1000U);
+  EXPECT_EQ(b.counts().frames, 2U);
+}
+
+TEST(FrameBuilder, RgbStampsRequestFrames) {
+  auto p = config::load<Params>(
+      config::Document::parse(test::replace(kFile.text(), "frame_rate_hz: 50", "frame_rate_hz: 0"),
+                              "event_frames.yaml", kFile.dir()));
+  // rgb_topic "" with frame_rate_hz 0 is refused by validate(); set a topic as the service would.
+  ASSERT_FALSE(p.ok());
+  auto q = config::load<Params>(config::Document::parse(
+      test::replace(test::replace(kFile.text(), "frame_rate_hz: 50", "frame_rate_hz: 0"),
+                    "rgb_topic: \"\"", "rgb_topic: evfuse/rgb/image"),
+      "event_frames.yaml", kFile.dir()));
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  FrameBuilder b(*q);
+  std::vector<Microseconds> t;
+  const auto sink = [&](const BuiltFrame& f) { t.push_back(f.t); };
+  b.request(from_wire_ns(kOrigin));  // before the first packet: ignored
+  b.process(from_wire_ns(kOrigin), Microseconds(0), Microseconds(1000), {}, sink);
+  b.request(from_wire_ns(kOrigin + 12'345'000ULL));  // sensor time 12.345 ms
+  for (int ms = 1; ms < 20; ++ms) {
+    b.process(from_wire_ns(kOrigin + static_cast<std::uint64_t>(ms) * 1'000'000ULL),
+              Microseconds(ms * 1000), Microseconds(ms * 1000 + 1000), {}, sink);
+  }
+  EXPECT_EQ(t, std::vector<Microseconds>{Microseconds(12'345)});
+}
+
+TEST(FrameBuilder, TransformUpdatesNeedAlignmentAndAnInvertibleMatrix) {
+  auto p = config::load<Params>(kFile.path());
+  ASSERT_TRUE(p.ok());
+  FrameBuilder off(*p);
+  EXPECT_FALSE(off.set_transform(geometry::EventToRgb()).ok());
+  auto q = config::load<Params>(config::Document::parse(
+      test::replace(kFile.text(), "enabled: false\n  rgb_width", "enabled: true\n  rgb_width"),
+      "event_frames.yaml", kFile.dir()));
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  FrameBuilder on(*q);
+  const geometry::EventToRgb good(geometry::TransformModel::kAffine,
+                                  cv::Matx33d(2, 0, 10, 0, 2, 5, 0, 0, 1));
+  EXPECT_TRUE(on.set_transform(good).ok());
+  EXPECT_FALSE(
+      on.set_transform({geometry::TransformModel::kAffine, cv::Matx33d(1, 2, 0, 2, 4, 0, 0, 0, 1)})
+          .ok());  // singular
+  const Status horizon = on.set_transform(
+      {geometry::TransformModel::kHomography, cv::Matx33d(1, 0, 0, 0, 1, 0, -0.01, 0, 1)});
+  ASSERT_FALSE(horizon.ok());  // the horizon x = 100 crosses the 640 px sensor
+  EXPECT_FALSE(horizon.error().message.empty());
+}
+
+TEST(FrameBuilder, Mono8ScalesSurfaces) {
+  cv::Mat f(1, 3, CV_32F);
+  f.at<float>(0) = 0;
+  f.at<float>(1) = 1;
+  f.at<float>(2) = -1;
+  const cv::Mat u = to_mono8(f, false), s = to_mono8(f, true);
+  EXPECT_EQ(u.at<std::uint8_t>(1), 255);
+  EXPECT_EQ(s.at<std::uint8_t>(0), 128);
+  EXPECT_EQ(s.at<std::uint8_t>(2), 0);
+}
+
+}  // namespace
+}  // namespace evfuse::event_frames
