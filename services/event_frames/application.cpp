@@ -99,11 +99,17 @@ class Frames {
     }
     ++accepted_;
     rt_.health().add_processed(decoded_.size());
+    const std::uint64_t restarts = builder_.counts().timeline_restarts;
     builder_.process(info->meta.stamp, info->t_begin, info->t_end, decoded_,
                      [this](const BuiltFrame& f) { publish(f); });
-    rt_.health().set_detail(fmt::format("packets={} gaps={} missing={} restarts={} frames={}",
-                                        accepted_, sequence_.gaps(), sequence_.missing(),
-                                        sequence_.restarts(), published_));
+    if (builder_.counts().timeline_restarts != restarts) {
+      rt_.log().warn("event sensor time went back to {} us: filters and frames restarted",
+                     info->t_begin.count());
+    }
+    rt_.health().set_detail(
+        fmt::format("packets={} gaps={} missing={} restarts={} timeline_restarts={} frames={}",
+                    accepted_, sequence_.gaps(), sequence_.missing(), sequence_.restarts(),
+                    builder_.counts().timeline_restarts, published_));
   }
 
   void publish(const BuiltFrame& f) {
@@ -147,6 +153,7 @@ class Frames {
                               {"malformed_packets", malformed_},
                               {"sequence_gaps", sequence_.missing()},
                               {"sequence_restarts", sequence_.restarts()},
+                              {"timeline_restarts", c.timeline_restarts},
                               {"overwritten", packets_.stats().overwritten},
                               {"frames_published", published_}};
     if (Status s = service::write_report(p_.output.report_path, j); !s) {

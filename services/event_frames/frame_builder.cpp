@@ -1,5 +1,7 @@
 #include "frame_builder.hpp"
 
+#include <algorithm>
+
 namespace evfuse::event_frames {
 
 cv::Mat to_mono8(const cv::Mat& frame, bool signed_surface) {
@@ -20,6 +22,14 @@ FrameBuilder::FrameBuilder(const Params& p)
 
 void FrameBuilder::process(Timestamp stamp, Microseconds t_begin, Microseconds t_end,
                            std::span<const Event> events, const Sink& sink) {
+  if (newest_t_ && t_begin + Microseconds(1'000'000) < *newest_t_) {
+    chain_.reset();
+    accumulator_.reset();
+    map_.reset();
+    ++counts_.timeline_restarts;
+    newest_t_.reset();
+  }
+  newest_t_ = std::max(newest_t_.value_or(t_end), t_end);
   if (!map_.add(to_wire_ns(stamp), t_begin)) {
     map_.reset();
     map_.add(to_wire_ns(stamp), t_begin);

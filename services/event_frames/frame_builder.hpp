@@ -30,9 +30,10 @@ struct BuiltFrame {
 
 /// @brief Counters since the start.
 struct BuilderCounts {
-  std::uint64_t events = 0;  ///< events received
-  std::uint64_t kept = 0;    ///< events the filters kept
-  std::uint64_t frames = 0;  ///< frames built
+  std::uint64_t events = 0;             ///< events received
+  std::uint64_t kept = 0;               ///< events the filters kept
+  std::uint64_t frames = 0;             ///< frames built
+  std::uint64_t timeline_restarts = 0;  ///< sensor time went back: filters and frames restarted
 };
 
 /// @brief Scales an event frame to 8 bits: CV_8UC1 as is, time surfaces [0, 1] -> [0, 255],
@@ -49,7 +50,9 @@ class FrameBuilder {
   using Sink = std::function<void(const BuiltFrame&)>;
 
   /// @brief Processes one packet (stamp = common-clock time of t_begin) and hands every frame
-  /// it completes to `sink`, in order.
+  /// it completes to `sink`, in order. A packet that starts more than 1 s before the newest
+  /// packet's end (the sensor or its driver restarted) first restarts the filters, the
+  /// accumulator and the clock mapping, so frames resume with the new timeline.
   void process(Timestamp stamp, Microseconds t_begin, Microseconds t_end,
                std::span<const Event> events, const Sink& sink);
   /// @brief Asks for a frame at an RGB image's stamp (ignored before the first packet).
@@ -70,6 +73,7 @@ class FrameBuilder {
   std::vector<events::Frame> ready_;
   cv::Mat aligned_;
   BuilderCounts counts_;
+  std::optional<Microseconds> newest_t_;
 };
 
 }  // namespace evfuse::event_frames

@@ -35,6 +35,6 @@ evfuse_add_integration_test(test_calibration_service TIMEOUT 300 evfuse-calibrat
                             evfuse-rgb_capture evfuse-event_driver)
 target_link_libraries(test_calibration_service PRIVATE evfuse_dds yaml-cpp)
 # event_driver killed and restarted under event_frames and calibration: a restart, not an underflow.
-evfuse_add_integration_test(test_driver_restart TIMEOUT 120 evfuse-event_driver
+evfuse_add_integration_test(test_driver_restart TIMEOUT 180 evfuse-event_driver
                             evfuse-event_frames evfuse-calibration)
 target_link_libraries(test_driver_restart PRIVATE evfuse_dds evfuse_wire)

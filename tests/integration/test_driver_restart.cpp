@@ -1,12 +1,17 @@
 // event_driver killed and restarted (as systemd would) while event_frames and calibration
 // consume its packets: both report one sequence restart on evfuse/health and in their report,
-// not ~1.8e19 drops (the unsigned seq - next underflow this guards against).
+// not ~1.8e19 drops (the unsigned seq - next underflow this guards against), and event_frames
+// restarts its filters and frames with the new sensor timeline within a second, without growing.
 #include <signal.h>
 
+#include <algorithm>
+#include <fstream>
 #include <optional>
 
 #include "evfuse/dds/subscriber.hpp"
+#include "evfuse/wire/event_packet.hpp"
 #include "evfuse/wire/health.hpp"
+#include "evfuse/wire/image.hpp"
 #include "evfuse/wire/topics.hpp"
 #include "helpers.hpp"
 
@@ -26,6 +31,7 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 struct RestartSetup {
   TempDir dir;
   std::string events = unique("events"), triggers = unique("triggers"), rgb = unique("rgb");
+  std::string frame = unique("frame");
   std::string frames_name = "it-frames-" + std::to_string(getpid());
   std::string calib_name = "it-calib-" + std::to_string(getpid());
   std::filesystem::path driver_cfg, frames_cfg, calib_cfg, report = dir.path / "frames.json";
@@ -45,7 +51,7 @@ struct RestartSetup {
     f = replace(f, "health_rate_hz: 1.0", "health_rate_hz: 4.0");
     f = replace(f, "evfuse/events/packets", events);
     f = replace(f, "calibration_topic: evfuse/calibration/extrinsic", "calibration_topic: \"\"");
-    f = replace(f, "evfuse/events/frame", unique("frame"));
+    f = replace(f, "evfuse/events/frame", frame);
     f = replace(f, "report_path: \"\"", "report_path: \"" + report.string() + "\"");
     frames_cfg = dir.write("event_frames.yaml", f);
     std::string c = read_text(kConfigDir + "/calibration.yaml");
@@ -61,63 +67,128 @@ struct RestartSetup {
   }
 };
 
-struct Seen {
-  std::optional<wire::HealthReport> frames, calib;
-};
-
-/// Health samples of both services until both satisfy `done` or `limit` passes.
-template <class Pred>
-Seen watch(dds::Subscriber<wire::HealthTopic>& sub, const RestartSetup& s, Pred done,
-           milliseconds limit) {
-  Seen seen;
-  const auto end = std::chrono::steady_clock::now() + limit;
-  while (std::chrono::steady_clock::now() < end) {
-    if (sub.wait(milliseconds(100))) {
-      auto b = sub.take(16);
-      for (std::size_t i = 0; i < b->size(); ++i) {
-        wire::HealthReport r = wire::from_msg((*b)[i]);
-        if (r.service == s.frames_name) seen.frames = r;
-        if (r.service == s.calib_name) seen.calib = r;
-      }
-    }
-    if (seen.frames && seen.calib && done(*seen.frames) && done(*seen.calib)) break;
+/// Everything the test watches: both consumers' health, the packet sequence and the frames.
+class Watch {
+ public:
+  explicit Watch(const RestartSetup& s) : s_(s) {
+    auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-watch"});
+    EXPECT_TRUE(part.ok()) << part.error().message;
+    auto h = dds::Subscriber<wire::HealthTopic>::create(*part, "evfuse/health", "health_reader");
+    auto p = dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_reader");
+    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_reader");
+    EXPECT_TRUE(h.ok() && p.ok() && f.ok());
+    health_.emplace(std::move(h.value()));
+    packets_.emplace(std::move(p.value()));
+    frames_.emplace(std::move(f.value()));
   }
-  return seen;
-}
+
+  /// Polls until `done()` or `limit`.
+  template <class Pred>
+  void until(Pred done, milliseconds limit) {
+    const auto end = std::chrono::steady_clock::now() + limit;
+    while (std::chrono::steady_clock::now() < end && !done()) {
+      poll();
+      std::this_thread::sleep_for(milliseconds(5));
+    }
+  }
+
+  std::optional<wire::HealthReport> frames_health, calib_health;
+  std::optional<std::chrono::steady_clock::time_point> new_packet_at, new_frame_at;
+  std::uint64_t frames = 0;
+
+ private:
+  void poll() {
+    auto hb = health_->take(16);
+    for (std::size_t i = 0; i < hb->size(); ++i) {
+      wire::HealthReport r = wire::from_msg((*hb)[i]);
+      if (r.service == s_.frames_name) frames_health = r;
+      if (r.service == s_.calib_name) calib_health = r;
+    }
+    auto pb = packets_->take(64);
+    for (std::size_t i = 0; i < pb->size(); ++i) {
+      const std::uint64_t seq = wire::from_msg((*pb)[i].header()).seq;
+      if (last_seq_ && seq < *last_seq_ && !new_packet_at) new_packet_at = now();
+      last_seq_ = seq;
+    }
+    auto fb = frames_->take(8);
+    for (std::size_t i = 0; i < fb->size(); ++i) {
+      const Microseconds t = wire::meta_of((*fb)[i]).sensor_t;
+      if (last_frame_t_ && t < *last_frame_t_ && !new_frame_at) new_frame_at = now();
+      last_frame_t_ = t;
+      ++frames;
+    }
+  }
+  static std::chrono::steady_clock::time_point now() { return std::chrono::steady_clock::now(); }
+
+  const RestartSetup& s_;
+  std::optional<dds::Subscriber<wire::HealthTopic>> health_;
+  std::optional<dds::Subscriber<wire::EventPacketTopic>> packets_;
+  std::optional<dds::Subscriber<wire::ImageTopic>> frames_;
+  std::optional<std::uint64_t> last_seq_;
+  std::optional<Microseconds> last_frame_t_;
+};
 
 bool has(const wire::HealthReport& r, const std::string& what) {
   return r.detail.find(what) != std::string::npos;
 }
 
-TEST(DriverRestart, ConsumersReportARestartNotAnUnderflow) {
+/// Resident set of a process, MB.
+double rss_mb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1;
+}
+
+TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
   if (!std::filesystem::exists(kRecording)) GTEST_SKIP() << "missing test data: " << kRecording;
   RestartSetup s;
-  auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-health"});
-  ASSERT_TRUE(part.ok()) << part.error().message;
-  auto health = dds::Subscriber<wire::HealthTopic>::create(*part, "evfuse/health", "health_reader");
-  ASSERT_TRUE(health.ok()) << health.error().message;
+  Watch w(s);
   auto ef = start({service_binary("event_frames"), "--config", s.frames_cfg.string()});
   auto cal = start({service_binary("calibration"), "--config", s.calib_cfg.string()});
   auto first = start({service_binary("event_driver"), "--config", s.driver_cfg.string()});
-  const auto flowing = [](const wire::HealthReport& r) { return r.processed > 0; };
-  const Seen before = watch(*health, s, flowing, milliseconds(20000));
-  ASSERT_TRUE(before.frames && before.calib) << "no health from the consumers";
-  ASSERT_GT(before.frames->processed, 0U) << ef.err();
-  std::this_thread::sleep_for(milliseconds(1500));
+  w.until([&] { return w.frames > 100 && w.calib_health && w.calib_health->processed > 0; },
+          milliseconds(20000));
+  ASSERT_GT(w.frames, 100U) << ef.err();
+  const double rss_before = rss_mb(ef.pid());
   first.signal(SIGKILL);
   first.wait(milliseconds(5000));
   auto second = start({service_binary("event_driver"), "--config", s.driver_cfg.string()});
-  const auto restarted = [](const wire::HealthReport& r) { return has(r, "restarts=1"); };
-  const Seen after = watch(*health, s, restarted, milliseconds(20000));
-  ASSERT_TRUE(after.frames && after.calib);
-  std::cout << "event_frames: drops " << after.frames->drops << ", " << after.frames->detail
-            << "\ncalibration: drops " << after.calib->drops << ", " << after.calib->detail << "\n";
-  EXPECT_TRUE(restarted(*after.frames)) << after.frames->detail;
-  EXPECT_TRUE(restarted(*after.calib)) << after.calib->detail;
+  const auto restarted = [](const std::optional<wire::HealthReport>& r) {
+    return r && has(*r, "restarts=1");
+  };
+  w.until([&] { return w.new_frame_at && restarted(w.frames_health) && restarted(w.calib_health); },
+          milliseconds(20000));
+  // 8 s more of the new stream. Until the killed writer's lease ends (6 s) its data-sharing pool
+  // stays mapped beside the new writer's, so the RSS peaks by about the pages read of one pool.
+  double rss_peak = 0;
+  for (int i = 0; i < 16; ++i) {
+    w.until([] { return false; }, milliseconds(500));
+    rss_peak = std::max(rss_peak, rss_mb(ef.pid()));
+  }
+  const double rss_after = rss_mb(ef.pid());
+  ASSERT_TRUE(w.frames_health && w.calib_health);
+  ASSERT_TRUE(w.new_packet_at.has_value()) << "the second driver published nothing";
+  ASSERT_TRUE(w.new_frame_at.has_value()) << "no frame of the new timeline";
+  const double resume_s = std::chrono::duration<double>(*w.new_frame_at - *w.new_packet_at).count();
+  std::cout << "first frame of the new timeline " << resume_s * 1000 << " ms after its first packet"
+            << "; event_frames RSS " << rss_before << " MB -> " << rss_after << " MB (peak "
+            << rss_peak << " MB)"
+            << "\nevent_frames: drops " << w.frames_health->drops << ", " << w.frames_health->detail
+            << "\ncalibration: drops " << w.calib_health->drops << ", " << w.calib_health->detail
+            << "\n";
+  EXPECT_LT(resume_s, 1.0);
+  EXPECT_LT(rss_after - rss_before, 10.0);
+  EXPECT_LT(rss_peak - rss_before, 40.0);
+  EXPECT_TRUE(restarted(w.frames_health)) << w.frames_health->detail;
+  EXPECT_TRUE(restarted(w.calib_health)) << w.calib_health->detail;
+  EXPECT_TRUE(has(*w.frames_health, "timeline_restarts=1")) << w.frames_health->detail;
   // A new stream's first packets may be missed while the reader matches the new writer: a few,
   // never ~1.8e19.
-  EXPECT_LT(after.frames->drops, 10'000U);
-  EXPECT_LT(after.calib->drops, 10'000U);
+  EXPECT_LT(w.frames_health->drops, 10'000U);
+  EXPECT_LT(w.calib_health->drops, 10'000U);
   second.signal(SIGTERM);
   EXPECT_EQ(second.wait(milliseconds(10000)), 0) << second.err();
   ef.signal(SIGTERM);
@@ -126,6 +197,7 @@ TEST(DriverRestart, ConsumersReportARestartNotAnUnderflow) {
   EXPECT_EQ(cal.wait(milliseconds(10000)), 0) << cal.err();
   const auto report = nlohmann::json::parse(read_text(s.report));
   EXPECT_EQ(report["sequence_restarts"], 1);
+  EXPECT_EQ(report["timeline_restarts"], 1);
   EXPECT_LT(report["sequence_gaps"].get<std::uint64_t>(), 10'000U);
 }
 

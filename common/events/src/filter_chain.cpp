@@ -56,4 +56,15 @@ std::size_t FilterChain::process(std::span<const Event> in, std::vector<Event>& 
   return a_.size();
 }
 
+void FilterChain::reset() {
+  const auto clear = [](auto& f) {
+    if (f) f->reset();
+  };
+  clear(anti_flicker_);
+  clear(refractory_);
+  clear(background_activity_);
+  clear(spatiotemporal_);
+  clear(roi_);
+}
+
 }  // namespace evfuse::events

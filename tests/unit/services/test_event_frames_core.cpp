@@ -39,7 +39,8 @@ struct Output {
   std::vector<Timestamp> stamps;
 };
 
-Output run(const Params& p, const std::vector<Event>& ev, FrameBuilder& b) {
+Output run(const Params& p, const std::vector<Event>& ev, FrameBuilder& b,
+           std::uint64_t origin = kOrigin) {
   Output out;
   for (int ms = 0; ms < 40; ++ms) {
     std::vector<Event> packet;
@@ -48,7 +49,7 @@ Output run(const Params& p, const std::vector<Event>& ev, FrameBuilder& b) {
         packet.push_back(e);
       }
     }
-    const Timestamp stamp = from_wire_ns(kOrigin + static_cast<std::uint64_t>(ms) * 1'000'000ULL);
+    const Timestamp stamp = from_wire_ns(origin + static_cast<std::uint64_t>(ms) * 1'000'000ULL);
     b.process(stamp, Microseconds(ms * 1000), Microseconds(ms * 1000 + 1000), packet,
               [&](const BuiltFrame& f) {
                 out.images.push_back(f.image.clone());
@@ -85,6 +86,41 @@ TEST(FrameBuilder, FramesEqualTheOfflineChainAndStampsFollowThePackets) {
   EXPECT_EQ(b.counts().kept, kept.size());
   EXPECT_GT(kept.size(), 1000U);
   EXPECT_EQ(b.counts().frames, 2U);
+}
+
+// The driver restarted (sensor time back to 0): without a restart the accumulator would wait
+// for the old timeline's end and the filter history would never expire.
+TEST(FrameBuilder, ASensorTimelineRestartGivesTheFramesOfAFreshStart) {
+  auto p = config::load<Params>(kFile.path());
+  ASSERT_TRUE(p.ok()) << p.error().message;
+  const std::vector<Event> ev = stream();
+  std::vector<Event> later = ev;
+  for (Event& e : later) e.t += Microseconds(5'000'000);  // the first run is 5 s ahead
+  FrameBuilder b(*p);
+  std::vector<Event> packet;
+  for (int ms = 0; ms < 2000; ++ms) {  // 2 s of the first run (empty after the stream)
+    packet.clear();
+    for (const Event& e : later) {
+      if (e.t >= Microseconds(5'000'000 + ms * 1000) && e.t < Microseconds(5'001'000 + ms * 1000))
+        packet.push_back(e);
+    }
+    b.process(from_wire_ns(kOrigin + static_cast<std::uint64_t>(ms) * 1'000'000ULL),
+              Microseconds(5'000'000 + ms * 1000), Microseconds(5'001'000 + ms * 1000), packet,
+              [](const BuiltFrame&) {});
+  }
+  EXPECT_EQ(b.counts().timeline_restarts, 0U);
+  const std::uint64_t restart_origin = kOrigin + 10'000'000'000ULL;
+  const Output after = run(*p, ev, b, restart_origin);
+  EXPECT_EQ(b.counts().timeline_restarts, 1U);
+  FrameBuilder fresh(*p);
+  const Output expected = run(*p, ev, fresh, restart_origin);
+  ASSERT_EQ(after.images.size(), expected.images.size());
+  ASSERT_EQ(after.images.size(), 2U);
+  for (std::size_t i = 0; i < after.images.size(); ++i) {
+    EXPECT_EQ(after.t[i], expected.t[i]);
+    EXPECT_EQ(after.stamps[i], expected.stamps[i]);
+    EXPECT_EQ(cv::countNonZero(after.images[i] != expected.images[i]), 0) << "frame " << i;
+  }
 }
 
 TEST(FrameBuilder, RgbStampsRequestFrames) {

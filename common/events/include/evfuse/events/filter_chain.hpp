@@ -38,6 +38,8 @@ class FilterChain {
   std::size_t process(std::span<const Event> in, std::vector<Event>& out);
   /// @brief True when no filter is enabled (process() copies).
   bool empty() const;
+  /// @brief Forgets every filter's state (after a time discontinuity, e.g. a sensor restart).
+  void reset();
 
  private:
   template <class F>
@@ -50,5 +52,7 @@ class FilterChain {
   std::optional<RoiFilter> roi_;
   std::vector<Event> a_, b_;
 };
+
+static_assert(EventFilter<FilterChain>);
 
 }  // namespace evfuse::events
