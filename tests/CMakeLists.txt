@@ -44,6 +44,7 @@ endforeach()
 
 if(NOT EVFUSE_COMMON_ONLY)
   add_subdirectory(integration)
+  add_subdirectory(fault)
 endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

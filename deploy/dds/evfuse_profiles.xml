@@ -114,7 +114,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- events/packets: zero-copy; reliable so nothing is lost while the reader keeps up; KEEP_LAST so a stalled reader never stalls the driver (64 packets = 64 ms at 1 ms packets). -->
+  <!-- events/packets: zero-copy; a reader that keeps up gets every packet from the shared pool; KEEP_LAST so a stalled reader never stalls the driver (64 packets = 64 ms at 1 ms packets). BEST_EFFORT: with data sharing, Fast DDS 2.9.1 sends a reliable writer's periodic heartbeat to each reader through its notification mutex, and a stalled (SIGSTOPped) reader then makes that event thread throw and abort the driver. No reliable writer here uses data sharing. -->
   <data_writer profile_name="events_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
@@ -125,7 +125,7 @@
       </resourceLimitsQos>
     </topic>
     <qos>
-      <reliability><kind>RELIABLE</kind></reliability>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
@@ -136,12 +136,12 @@
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
     </topic>
     <qos>
-      <reliability><kind>RELIABLE</kind></reliability>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- events/triggers: small, reliable. -->
+  <!-- events/triggers: small, reliable; over the shared-memory transport, not data sharing (see events_writer). -->
   <data_writer profile_name="triggers_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
@@ -163,7 +163,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- detections/{rgb,eb,ef}: reliable, recent history only. -->
+  <!-- detections/{rgb,eb,ef}: reliable, recent history only; no data sharing (see events_writer). -->
   <data_writer profile_name="detections_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
@@ -185,7 +185,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- fusion/objects: reliable; data sharing locally, the network for consumers on other hosts. -->
+  <!-- fusion/objects: reliable; shared-memory transport locally (no data sharing, see events_writer), the network for consumers on other hosts. -->
   <data_writer profile_name="objects_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>

@@ -85,6 +85,20 @@ class Driver {
     }
   }
 
+  void drop(const events::Slice& s) {
+    dropped_since_last_ += static_cast<std::uint32_t>(s.events.size());
+    dropped_total_ += s.events.size();
+    rt_.health().add_drops(s.events.size());
+  }
+
+  void report_write_faults() {
+    const std::uint64_t n = events_pub_.write_faults();
+    if (n > write_faults_seen_) {
+      rt_.log().warn("{} packet writes aborted by a stalled reader so far (counted as drops)", n);
+      write_faults_seen_ = n;
+    }
+  }
+
   void report_errors() {
     const std::uint64_t e = source_->errors();
     if (e > errors_seen_) {
@@ -123,16 +137,18 @@ class Driver {
     }
     auto loan = events_pub_.loan();
     if (!loan) {
-      dropped_since_last_ += static_cast<std::uint32_t>(s.events.size());
-      dropped_total_ += s.events.size();
-      rt_.health().add_drops(s.events.size());
+      drop(s);
       return;
     }
     const Timestamp now = CommonClock::now();
     wire::to_msg(s, source_->geometry(),
                  {clock_.stamp(s.t_begin, now), packet_seq_, p_.source.sensor_id},
                  dropped_since_last_, **loan);
-    if (!events_pub_.publish(std::move(*loan))) return;
+    if (!events_pub_.publish(std::move(*loan))) {
+      drop(s);
+      report_write_faults();
+      return;
+    }
     ++packet_seq_;
     dropped_since_last_ = 0;
     published_events_ += s.events.size();
@@ -167,7 +183,7 @@ class Driver {
   wire::TriggerPacketTopic::type trigger_sample_;
   std::uint64_t packet_seq_ = 0, trigger_seq_ = 0, trigger_count_ = 0;
   std::uint64_t published_events_ = 0, dropped_total_ = 0, errors_seen_ = 0;
-  std::uint64_t guard_dropped_seen_ = 0;
+  std::uint64_t guard_dropped_seen_ = 0, write_faults_seen_ = 0;
   std::uint32_t dropped_since_last_ = 0;
 };
 

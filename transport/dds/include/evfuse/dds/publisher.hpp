@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <exception>
 #include <memory>
 #include <optional>
 #include <string>
@@ -86,19 +87,33 @@ class Publisher {
   }
 
   /// @brief Publishes a loaned sample; the loan is consumed whether or not the write succeeds.
+  /// Never throws: Fast DDS 2.9.1 throws boost::interprocess_exception from a write when a
+  /// data-sharing reader stalls holding its notification mutex (e.g. a SIGSTOPped consumer);
+  /// that write counts as failed (write_failures(), write_faults()) and the writer goes on.
   bool publish(Loan&& loan) {
     Msg* s = loan.sample_;
     loan.sample_ = nullptr;
-    if (state_->writer->write(s)) return true;
+    try {
+      if (state_->writer->write(s)) return true;
+    } catch (const std::exception&) {
+      // The sample already left the loan list for the history (the throw comes from delivery).
+      count_fault();
+      return false;
+    }
     void* p = s;
     state_->writer->discard_loan(p);
     state_->write_failures.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
 
-  /// @brief Publishes a copy of `msg` (for non-plain types such as health).
+  /// @brief Publishes a copy of `msg` (for non-plain types such as health); never throws.
   bool write(const Msg& msg) {
-    if (state_->writer->write(const_cast<Msg*>(&msg))) return true;
+    try {
+      if (state_->writer->write(const_cast<Msg*>(&msg))) return true;
+    } catch (const std::exception&) {
+      count_fault();
+      return false;
+    }
     state_->write_failures.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -112,6 +127,8 @@ class Publisher {
 
   std::uint64_t loan_failures() const { return state_->loan_failures.load(); }
   std::uint64_t write_failures() const { return state_->write_failures.load(); }
+  /// @brief Writes that Fast DDS aborted with an exception (a stalled data-sharing reader).
+  std::uint64_t write_faults() const { return state_->write_faults.load(); }
 
  private:
   struct State {
@@ -123,12 +140,18 @@ class Publisher {
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
     std::atomic<std::uint64_t> loan_failures{0};
     std::atomic<std::uint64_t> write_failures{0};
+    std::atomic<std::uint64_t> write_faults{0};
     ~State() {
       if (writer == nullptr) return;
       drain(writer);
       participant->publisher()->delete_datawriter(writer);
     }
   };
+
+  void count_fault() {
+    state_->write_failures.fetch_add(1, std::memory_order_relaxed);
+    state_->write_faults.fetch_add(1, std::memory_order_relaxed);
+  }
 
   Publisher(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* w)
       : state_(std::make_unique<State>(std::move(p), w)) {}
