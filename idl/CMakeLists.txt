@@ -6,6 +6,10 @@ set(gen_root ${CMAKE_CURRENT_BINARY_DIR}/generated)
 set(gen_dir ${gen_root}/evfuse/msg)
 file(MAKE_DIRECTORY ${gen_dir})
 
+# fastddsgen also parses the included Header.idl on every run, and parallel runs race: under load
+# one of them reads it as empty ("Header.idl:1:0: error: mismatched input '<EOF>'"). Ninja runs
+# the generator one file at a time (job pool of size 1); other build steps stay parallel.
+set_property(GLOBAL APPEND PROPERTY JOB_POOLS evfuse_fastddsgen=1)
 set(gen_sources "")
 foreach(name IN LISTS EVFUSE_IDL)
   set(idl ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
@@ -18,6 +22,7 @@ foreach(name IN LISTS EVFUSE_IDL)
     DEPENDS ${idl} ${CMAKE_CURRENT_SOURCE_DIR}/Header.idl
             ${CMAKE_CURRENT_SOURCE_DIR}/run_fastddsgen.cmake
     COMMENT "fastddsgen ${name}.idl"
+    JOB_POOL evfuse_fastddsgen
     VERBATIM)
   list(APPEND gen_sources ${gen_dir}/${name}.cxx ${gen_dir}/${name}PubSubTypes.cxx)
 endforeach()

@@ -60,6 +60,11 @@ add_test(NAME lint.clang_format
 add_test(NAME lint.deploy_files
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_deploy.sh ${EVFUSE_SOURCE_ROOT})
 set_tests_properties(lint.include_layering lint.clang_format lint.deploy_files PROPERTIES LABELS lint)
+if(NOT EVFUSE_COMMON_ONLY)
+  add_test(NAME lint.fastddsgen_serialised
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lint/check_idl_pool.sh ${CMAKE_BINARY_DIR})
+  set_tests_properties(lint.fastddsgen_serialised PROPERTIES LABELS lint)
+endif()
 add_test(NAME lint.cmake_layering_rejects_violation
          COMMAND ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/lint/layering_violation
                  -B ${CMAKE_CURRENT_BINARY_DIR}/layering_violation -DEVFUSE_ROOT=${EVFUSE_SOURCE_ROOT})

@@ -32,11 +32,17 @@ std::string join(const std::string& path, std::string_view key) {
   return path.empty() ? std::string(key) : path + "." + std::string(key);
 }
 
+/// @brief Records the line of every key; throws ConfigError on a key given twice in one map
+/// (yaml-cpp would silently keep the first).
 void index_lines(const YAML::Node& node, const std::string& path, DocumentState& s) {
   if (!node.IsMap()) return;
   for (auto it = node.begin(); it != node.end(); ++it) {
     const std::string key = join(path, it->first.Scalar());
-    s.lines[key] = it->first.Mark().line + 1;
+    const int line = it->first.Mark().line + 1;
+    if (const auto [at, fresh] = s.lines.emplace(key, line); !fresh) {
+      throw ConfigError(s.file + ":" + std::to_string(line) + ": key '" + key +
+                        "': given twice (first at line " + std::to_string(at->second) + ")");
+    }
     index_lines(it->second, key, s);
   }
 }
@@ -205,7 +211,11 @@ Result<Document> Document::parse(const std::string& text, const std::string& dis
   if (!state->root.IsMap()) {
     return Error{display_name + ": expected a map of settings at the top level"};
   }
-  index_lines(state->root, "", *state);
+  try {
+    index_lines(state->root, "", *state);
+  } catch (const ConfigError& e) {
+    return Error{e.what()};
+  }
   return Document(state);
 }
 

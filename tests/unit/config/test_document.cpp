@@ -73,6 +73,16 @@ TEST(ConfigDocument, UnknownKeyNamesFileLineAndKey) {
   EXPECT_EQ(e, "demo.yaml:5: key 'stream.colour': unknown key (not a setting here)");
 }
 
+// yaml-cpp keeps the first of two equal keys silently; a second value is a typo or a merge slip.
+TEST(ConfigDocument, DuplicateKeyNamesBothLines) {
+  EXPECT_EQ(error_of(replace(kGood, "  count: 3\n", "  count: 3\n  count: 4\n")),
+            "demo.yaml:5: key 'stream.count': given twice (first at line 4)");
+  EXPECT_EQ(error_of(std::string(kGood) + "enabled: false\n"),
+            "demo.yaml:8: key 'enabled': given twice (first at line 1)");
+  EXPECT_EQ(error_of(std::string(kGood) + "stream:\n  rate_hz: 1\n"),
+            "demo.yaml:8: key 'stream': given twice (first at line 2)");
+}
+
 TEST(ConfigDocument, UnknownTopLevelSection) {
   const auto e = error_of(std::string(kGood) + "extra:\n  a: 1\n");
   EXPECT_EQ(e, "demo.yaml:8: key 'extra': unknown key (not a setting here)");
