@@ -135,6 +135,17 @@ TEST(Cli, IntrinsicsErrorsAreClear) {
                              "25", "--out", "/tmp/x.yaml"});
   EXPECT_EQ(board.code, 2);
   EXPECT_NE(board.err.find("--board 'nine'"), std::string::npos) << board.err;
+  // Boards OpenCV cannot search (a side under 3), an int overflow, and a 12.6 GB grid: each a
+  // clear error before any image is read (they crashed with cv::Exception, std::out_of_range
+  // and bad_alloc).
+  for (const std::string b : {"3x2", "2x2", "99999999999x6", "99999x99999", "65x6"}) {
+    const Outcome o = run({"intrinsics", "--images", "/nonexistent/*.jpg", "--board", b, "--square",
+                           "25", "--out", "/tmp/x.yaml"});
+    EXPECT_EQ(o.code, 2) << b;
+    EXPECT_NE(o.err.find("--board '" + b + "': expected inner corners as COLSxROWS, each 3 to 64"),
+              std::string::npos)
+        << o.err;
+  }
 }
 
 TEST(Cli, HelpEverywhere) {

@@ -1,5 +1,6 @@
 #include <glob.h>
 
+#include <filesystem>
 #include <iostream>
 #include <regex>
 
@@ -50,10 +51,13 @@ nlohmann::json to_json(const vision::IntrinsicsResult& r, std::size_t found,
 
 int run(const IntrinsicsOptions& o) {
   std::smatch m;
-  const std::regex board_re("^([0-9]+)x([0-9]+)$");
-  if (!std::regex_match(o.board, m, board_re)) {
+  const std::regex board_re("^([0-9]{1,3})x([0-9]{1,3})$");
+  const auto side_ok = [](int n) { return n >= 3 && n <= vision::kMaxBoardCorners; };
+  if (!std::regex_match(o.board, m, board_re) || !side_ok(std::stoi(m[1])) ||
+      !side_ok(std::stoi(m[2]))) {
     std::cerr << "evfuse intrinsics: --board '" << o.board
-              << "': expected inner corners as COLSxROWS, e.g. 9x6\n";
+              << "': expected inner corners as COLSxROWS, each 3 to " << vision::kMaxBoardCorners
+              << ", e.g. 9x6\n";
     return 2;
   }
   const cv::Size board(std::stoi(m[1]), std::stoi(m[2]));
@@ -64,7 +68,13 @@ int run(const IntrinsicsOptions& o) {
   }
   std::cerr << "intrinsics: " << files.size() << " images, board " << o.board << ", square "
             << o.square_mm << " mm" << std::endl;
-  auto r = vision::calibrate_chessboard(files, board, o.square_mm);
+  auto r = vision::calibrate_chessboard(
+      files, board, o.square_mm,
+      [](std::size_t done, std::size_t total, const std::string& path, bool found) {
+        std::cerr << "intrinsics: image " << done << "/" << total << " "
+                  << std::filesystem::path(path).filename().string() << ": "
+                  << (found ? "board found" : "no board") << std::endl;
+      });
   if (!r) {
     std::cerr << "evfuse intrinsics: " << r.error().message << "\n";
     return 1;

@@ -24,10 +24,24 @@ bool valid_distortion_count(std::size_t n) {
 
 }  // namespace
 
-Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& image_paths,
-                                              cv::Size board_inner_corners, double square_mm) {
-  if (board_inner_corners.width < 2 || board_inner_corners.height < 2) {
-    return Error{"calibrate_chessboard: board_inner_corners must be at least 2x2"};
+namespace {
+bool find_board(const cv::Mat& gray, cv::Size board, int flags, std::vector<cv::Point2f>& corners) {
+  try {
+    return cv::findChessboardCorners(gray, board, corners, flags);
+  } catch (const cv::Exception&) {
+    return false;
+  }
+}
+}  // namespace
+
+Result<IntrinsicsResult> calibrate_chessboard(
+    const std::vector<std::string>& image_paths, cv::Size board_inner_corners, double square_mm,
+    const std::function<void(std::size_t, std::size_t, const std::string&, bool)>& progress) {
+  const auto side_ok = [](int n) { return n >= 3 && n <= kMaxBoardCorners; };
+  if (!side_ok(board_inner_corners.width) || !side_ok(board_inner_corners.height)) {
+    return Error{"calibrate_chessboard: the board needs 3 to " + std::to_string(kMaxBoardCorners) +
+                 " inner corners per side, got " + std::to_string(board_inner_corners.width) + "x" +
+                 std::to_string(board_inner_corners.height)};
   }
   if (!(square_mm > 0) || !std::isfinite(square_mm)) {
     return Error{"calibrate_chessboard: square_mm must be > 0"};
@@ -63,7 +77,11 @@ Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& im
       continue;
     }
     std::vector<cv::Point2f> corners;
-    if (!cv::findChessboardCorners(gray, board_inner_corners, corners, flags)) {
+    const bool found = find_board(gray, board_inner_corners, flags, corners);
+    if (progress)
+      progress(r.used_images.size() + r.rejected_images.size() + 1, image_paths.size(), path,
+               found);
+    if (!found) {
       reject(path, "no complete chessboard found");
       continue;
     }

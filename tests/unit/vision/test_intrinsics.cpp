@@ -80,9 +80,18 @@ TEST(Intrinsics, UnreadableAndBoardlessImagesAreRejected) {
   cv::imwrite(blank.string(), cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)));
   paths.push_back(blank.string());
   paths.push_back("/nonexistent/x.png");
-  const auto r = vis::calibrate_chessboard(paths, cv::Size(9, 6), 25.0);
+  std::size_t calls = 0, found = 0;
+  const auto r = vis::calibrate_chessboard(
+      paths, cv::Size(9, 6), 25.0,
+      [&](std::size_t done, std::size_t total, const std::string&, bool board) {
+        EXPECT_EQ(total, paths.size());
+        EXPECT_EQ(done, ++calls);
+        found += board ? 1 : 0;
+      });
   fs::remove(blank);
   ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(calls, paths.size() - 1);  // progress for every image read (not the unreadable one)
+  EXPECT_EQ(found, r->used_images.size());
   ASSERT_GE(r->rejected_images.size(), 2U);
   EXPECT_EQ(r->rejected_images[r->rejected_images.size() - 2], blank.string());
   EXPECT_EQ(r->rejected_images.back(), "/nonexistent/x.png");
@@ -94,6 +103,12 @@ TEST(Intrinsics, TooFewBoardsIsAnError) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("only 0 of 1"), std::string::npos) << r.error().message;
   EXPECT_FALSE(vis::calibrate_chessboard({}, cv::Size(1, 6), 25.0).ok());
+  const auto small = vis::calibrate_chessboard({"/nonexistent/a.png"}, cv::Size(3, 2), 25.0);
+  ASSERT_FALSE(small.ok());  // OpenCV asserts on a side under 3
+  EXPECT_NE(small.error().message.find("3 to 64 inner corners per side, got 3x2"),
+            std::string::npos)
+      << small.error().message;
+  EXPECT_FALSE(vis::calibrate_chessboard({}, cv::Size(99999, 99999), 25.0).ok());
   EXPECT_FALSE(vis::calibrate_chessboard({}, cv::Size(9, 6), 0.0).ok());
 }
 

@@ -22,6 +22,7 @@
 /// Numbers are written with 17 significant digits, so a write/read round trip is exact. Unknown
 /// keys are rejected when reading; errors name the file, line and key.
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,13 +48,19 @@ struct IntrinsicsResult {
   friend bool operator==(const IntrinsicsResult&, const IntrinsicsResult&) = default;
 };
 
+/// @brief Most inner corners per side of a calibration board.
+inline constexpr int kMaxBoardCorners = 64;
+
 /// @brief Calibrates from chessboard images: findChessboardCorners (adaptive threshold +
 /// normalise), cornerSubPix (11x11, 30 iterations / 0.001 px), calibrateCamera (5-parameter
 /// distortion k1 k2 p1 p2 k3). Images that cannot be read, show no complete board, or differ
 /// in size from the first image with a board are rejected and listed. Fails when fewer than 3
 /// images remain or the arguments are invalid.
-Result<IntrinsicsResult> calibrate_chessboard(const std::vector<std::string>& image_paths,
-                                              cv::Size board_inner_corners, double square_mm);
+/// Boards need 3 to kMaxBoardCorners inner corners per side. `progress`, when set, is called after
+/// each image with (images done, total, path, whether a board was found).
+Result<IntrinsicsResult> calibrate_chessboard(
+    const std::vector<std::string>& image_paths, cv::Size board_inner_corners, double square_mm,
+    const std::function<void(std::size_t, std::size_t, const std::string&, bool)>& progress = {});
 
 /// @brief Writes `result` in the format documented above.
 Status write_intrinsics_yaml(const std::string& path, const IntrinsicsResult& result);
