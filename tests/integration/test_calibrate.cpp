@@ -1,5 +1,6 @@
 // `evfuse simulate` -> `evfuse calibrate --out` -> `evfuse calibrate --eval`, real binaries.
 #include <chrono>
+#include <fstream>
 
 #include <gtest/gtest.h>
 
@@ -104,6 +105,32 @@ TEST(Calibrate, BadInputsAndDegenerateRecordings) {
   EXPECT_TRUE(yaml.find("status: no_events") != std::string::npos ||
               yaml.find("status: no_motion") != std::string::npos)
       << yaml;
+  // A failed run never replaces a result that holds a transform: it goes beside it.
+  const std::string good =
+      "format: evfuse.calibration.v1\nmodel: homography\n"
+      "transform: [1, 0, 0, 0, 1, 0, 0, 0, 1]\n";
+  std::ofstream(out) << good;
+  const CliRun again = evfuse(
+      {"calibrate", "--rgb", scene + "/rgb", "--rgb-timestamps", scene + "/rgb_timestamps.csv",
+       "--events", scene + "/events.raw", "--out", out, "--quiet"},
+      30000);
+  EXPECT_EQ(again.code, 3) << again.err;
+  EXPECT_EQ(read_text(out), good);
+  EXPECT_NE(again.err.find("the previous result in " + out + " is kept"), std::string::npos)
+      << again.err;
+  const std::string failed = (tmp.path / "static.failed.yaml").string();
+  EXPECT_NE(read_text(failed).find("status: no_"), std::string::npos);
+  // --out is checked before the (long) run: a missing folder, a folder.
+  const std::vector<std::string> bad_outs = {(tmp.path / "no/such/dir/x.yaml").string(),
+                                             tmp.path.string()};
+  for (const std::string& bad_out : bad_outs) {
+    const CliRun b = evfuse(
+        {"calibrate", "--rgb", scene + "/rgb", "--rgb-timestamps", scene + "/rgb_timestamps.csv",
+         "--events", scene + "/events.raw", "--out", bad_out, "--quiet"},
+        30000);
+    EXPECT_EQ(b.code, 2) << bad_out;
+    EXPECT_NE(b.err.find("evfuse calibrate: --out '" + bad_out + "'"), std::string::npos) << b.err;
+  }
 }
 
 }  // namespace

@@ -1,3 +1,6 @@
+#include <unistd.h>
+
+#include <filesystem>
 #include <iostream>
 
 #include <opencv2/imgcodecs.hpp>
@@ -150,11 +153,54 @@ int evaluate_existing(const CalibrateOptions& o) {
   return 0;
 }
 
+/// @brief --out must name a file in an existing, writable folder (checked before the run).
+Status check_out(const std::filesystem::path& out) {
+  namespace fs = std::filesystem;
+  if (fs::is_directory(out)) return Error{"--out '" + out.string() + "' is a folder"};
+  const fs::path dir = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  if (!fs::is_directory(dir)) {
+    return Error{"--out '" + out.string() + "': folder '" + dir.string() + "' does not exist"};
+  }
+  if (access(dir.c_str(), W_OK) != 0) {
+    return Error{"--out '" + out.string() + "': folder '" + dir.string() + "' is not writable"};
+  }
+  return {};
+}
+
+/// @brief Where a run's YAML goes: --out, except that a failed run never replaces a result that
+/// holds a transform (it goes to NAME.failed.yaml beside it).
+std::filesystem::path result_target(const std::filesystem::path& out, bool ok) {
+  if (ok || !std::filesystem::exists(out) || !calib::read_transform_yaml(out).ok()) return out;
+  auto failed = out;
+  failed.replace_extension(".failed.yaml");
+  return failed;
+}
+
+/// @brief Writes beside the target and renames: a reader never sees half a file, and a failed
+/// write leaves the old file as it was.
+Status write_atomic(const std::filesystem::path& path, const calib::CalibrationResult& r,
+                    cv::Size event_size, cv::Size rgb_size) {
+  auto tmp = path;
+  tmp += ".tmp";
+  if (Status s = calib::write_result_yaml(tmp, r, event_size, rgb_size); !s) return s;
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::filesystem::remove(tmp, ec);
+    return Error{"cannot write " + path.string() + ": " + ec.message()};
+  }
+  return {};
+}
+
 int run(const CalibrateOptions& o) {
   if (o.in.rgb.empty() && o.in.events.empty() && !o.eval.empty()) return evaluate_existing(o);
   if (o.in.rgb.empty() || o.in.events.empty()) {
     std::cerr << "evfuse calibrate: --rgb and --events are required (or --eval with an "
                  "existing --out)\n";
+    return 2;
+  }
+  if (Status s = check_out(o.out); !s) {
+    std::cerr << "evfuse calibrate: " << s.error().message << "\n";
     return 2;
   }
   auto params = load_calibration_params(o.in);
@@ -168,7 +214,8 @@ int run(const CalibrateOptions& o) {
     return 2;
   }
   const auto& r = run->result;
-  if (Status s = calib::write_result_yaml(o.out, r, run->event_size, run->rgb_size); !s) {
+  const auto target = result_target(o.out, r.status == calib::CalibStatus::kOk);
+  if (Status s = write_atomic(target, r, run->event_size, run->rgb_size); !s) {
     std::cerr << "evfuse calibrate: --out: " << s.error().message << "\n";
     return 2;
   }
@@ -182,7 +229,7 @@ int run(const CalibrateOptions& o) {
     }
   }
   nlohmann::json j = summary(run.value());
-  j["out"] = o.out;
+  j["out"] = target.string();
   if (!o.eval.empty() && r.status == calib::CalibStatus::kOk) {
     auto e = evaluate_against(o.eval, r.transform, run->event_size);
     auto e_edge = evaluate_against(o.eval, r.edge_transform, run->event_size);
@@ -206,7 +253,8 @@ int run(const CalibrateOptions& o) {
   }
   if (r.status != calib::CalibStatus::kOk) {
     std::cerr << "evfuse calibrate: status " << calib::to_string(r.status) << ": " << r.message
-              << " (no transform written; see " << o.out << ")\n";
+              << " (no transform written; see " << target.string()
+              << (target != o.out ? "; the previous result in " + o.out + " is kept" : "") << ")\n";
     return 3;
   }
   return 0;
