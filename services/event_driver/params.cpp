@@ -19,7 +19,7 @@ SourceParams source_from_yaml(const config::Node& n) {
   s.geometry = {n.get<std::uint16_t>("width"), n.get<std::uint16_t>("height")};
   s.speed = n.get<double>("speed");
   s.loop = n.get<bool>("loop");
-  s.start_at = Timestamp{seconds_to_ns(n.get<double>("start_at_unix_s"))};
+  s.start_at = Timestamp{n.get_seconds("start_at_unix_s")};
   s.chunk_bytes = n.get<std::size_t>("chunk_bytes");
   s.sensor_id = n.get<std::uint32_t>("sensor_id");
   return s;
@@ -69,6 +69,7 @@ config::Issues Params::validate() const {
     issues.push_back({"source.path", "file not found: " + source.path.string()});
   }
   config::require_range(issues, "source.speed", source.speed, 0, 1000);
+  config::require_start_time(issues, "source.start_at_unix_s", source.start_at);
   if (source.start_at.time_since_epoch().count() > 0 && !(source.speed > 0)) {
     issues.push_back({"source.start_at_unix_s", "a shared start needs speed > 0"});
   }
@@ -78,6 +79,9 @@ config::Issues Params::validate() const {
                         static_cast<double>(output.packet_duration.count()) / 1e6, 1e-5, 1.0);
   config::require_range(issues, "output.max_events", static_cast<double>(output.max_events), 1,
                         65536);
+  config::require_range(issues, "output.wait_for_subscribers_s",
+                        std::chrono::duration<double>(output.wait_for_subscribers).count(), 0,
+                        3600);
   config::require_range(issues, "output.match_settle_s",
                         std::chrono::duration<double>(output.match_settle).count(), 0, 10);
   if (output.events_topic.empty()) issues.push_back({"output.events_topic", "expected a topic"});

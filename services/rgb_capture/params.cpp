@@ -54,7 +54,7 @@ FileParams files_from_yaml(const config::Node& n) {
   f.speed = n.get<double>("speed");
   f.loop = n.get<bool>("loop");
   f.wait_for_subscribers = n.get_seconds("wait_for_subscribers_s");
-  f.start_at = Timestamp{seconds_to_ns(n.get<double>("start_at_unix_s"))};
+  f.start_at = Timestamp{n.get_seconds("start_at_unix_s")};
   return f;
 }
 
@@ -110,6 +110,7 @@ void validate_files(const FileParams& f, config::Issues& issues) {
   }
   config::require_range(issues, "files.fps", f.fps, 0, 1000);
   config::require_range(issues, "files.speed", f.speed, 0, 1000);
+  config::require_start_time(issues, "files.start_at_unix_s", f.start_at);
   if (f.start_at.time_since_epoch().count() > 0 && !(f.speed > 0)) {
     issues.push_back({"files.start_at_unix_s", "a shared start needs speed > 0"});
   }

@@ -86,7 +86,20 @@ TEST(ConfigErrors, MissingConfigOptionIsAUsageError) {
   const auto code = p.wait(std::chrono::milliseconds(10000));
   ASSERT_TRUE(code.has_value());
   EXPECT_NE(*code, 0);
+  EXPECT_EQ(*code, 2);
   EXPECT_NE(p.err().find("--config is required"), std::string::npos) << p.err();
+}
+
+// 1e10 s overflowed the nanosecond deadline, which then lay in the past: the service stopped at
+// once. It is a usage error now, before anything starts.
+TEST(ConfigErrors, RunForBeyondItsRangeIsAUsageError) {
+  TempDir dir;
+  const auto file = dir.write("m.yaml", good_config());
+  for (const char* v : {"1e10", "-1"}) {
+    auto p = start({service_binary("health_monitor"), "--config", file.string(), "--run-for", v});
+    EXPECT_EQ(p.wait(std::chrono::milliseconds(10000)), 2) << v;
+    EXPECT_NE(p.err().find("--run-for"), std::string::npos) << p.err();
+  }
 }
 
 }  // namespace

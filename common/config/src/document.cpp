@@ -155,7 +155,11 @@ std::vector<T> Node::get_list(std::string_view key) const {
 }
 
 Nanoseconds Node::get_seconds(std::string_view key) const {
-  return seconds_to_ns(get<double>(key));
+  const double s = get<double>(key);
+  // Nanoseconds hold +-9.2e9 s; beyond +-4e9 s (year 2096) a value is a typo, not a setting.
+  if (!(std::abs(s) <= 4e9))
+    fail(key, "expected a number of seconds within +-4e9, got " + std::to_string(s));
+  return seconds_to_ns(s);
 }
 
 std::filesystem::path Node::get_path(std::string_view key) const {

@@ -20,6 +20,18 @@ void require_range(Issues& issues, const std::string& key, double value, double 
   }
 }
 
+void require_start_time(Issues& issues, const std::string& key, Timestamp start) {
+  if (start.time_since_epoch().count() == 0) return;
+  const Timestamp now = CommonClock::now();
+  if (start >= now - std::chrono::seconds(60) && start <= now + std::chrono::hours(24 * 30)) return;
+  std::ostringstream os;
+  os.precision(15);
+  os << "expected 0 (start now) or a Unix time within [now - 60 s, now + 30 days] (now is "
+     << std::chrono::duration<double>(now.time_since_epoch()).count() << "), got "
+     << std::chrono::duration<double>(start.time_since_epoch()).count();
+  issues.push_back({key, os.str()});
+}
+
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed) {
   for (const auto& a : allowed) {

@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "evfuse/service/exit_code.hpp"
 #include "evfuse/service/stop.hpp"
 
 namespace evfuse::service {
@@ -18,12 +19,13 @@ std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& 
   app.add_flag("--check-config", args.check_config, "validate the configuration and exit");
   app.add_option("--log-level", args.log_level, "override service.log_level")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
-  app.add_option("--run-for", args.run_for_s, "stop after this many seconds (0: until signalled)")
-      ->check(CLI::NonNegativeNumber);
+  app.add_option("--run-for", args.run_for_s,
+                 "stop after this many seconds, at most 1e9 (0: until signalled)")
+      ->check(CLI::Range(0.0, 1e9));
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    exit_code = app.exit(e);
+    exit_code = app.exit(e) == 0 ? kExitOk : kExitUsage;  // --help and --version exit 0
     return std::nullopt;
   }
   args.config = config;

@@ -83,6 +83,27 @@ TEST(ConfigDocument, DuplicateKeyNamesBothLines) {
             "demo.yaml:8: key 'stream': given twice (first at line 2)");
 }
 
+TEST(ConfigDocument, SecondsBeyondTheNanosecondRangeAreRefused) {
+  EXPECT_EQ(error_of(replace(kGood, "window_s: 0.005", "window_s: 1e300")),
+            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got " +
+                std::to_string(1e300));
+  EXPECT_EQ(error_of(replace(kGood, "window_s: 0.005", "window_s: -5e9")),
+            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got " +
+                std::to_string(-5e9));
+}
+
+TEST(ConfigIssues, StartTimes) {
+  Issues i;
+  require_start_time(i, "a", Timestamp{});
+  require_start_time(i, "b", CommonClock::now() + std::chrono::seconds(10));
+  EXPECT_TRUE(i.empty());
+  require_start_time(i, "c", CommonClock::now() - std::chrono::seconds(120));
+  require_start_time(i, "d", from_wire_ns(1'000'000'000'000ULL * 1'000'000'000ULL / 1000));
+  ASSERT_EQ(i.size(), 2U);
+  EXPECT_EQ(i[0].key, "c");
+  EXPECT_EQ(i[0].message.rfind("expected 0 (start now) or a Unix time within", 0), 0U);
+}
+
 TEST(ConfigDocument, UnknownTopLevelSection) {
   const auto e = error_of(std::string(kGood) + "extra:\n  a: 1\n");
   EXPECT_EQ(e, "demo.yaml:8: key 'extra': unknown key (not a setting here)");

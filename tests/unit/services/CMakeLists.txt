@@ -22,3 +22,9 @@ evfuse_add_test(test_calibration_core SOURCES test_calibration_core.cpp
 
 evfuse_add_test(test_event_frames_core SOURCES test_event_frames_core.cpp
                 LIBS evfuse_event_frames_core)
+
+evfuse_add_test(test_event_driver_params
+  SOURCES test_event_driver_params.cpp ${EVFUSE_SOURCE_ROOT}/services/event_driver/params.cpp
+  LIBS evfuse_io evfuse_events evfuse_config)
+target_include_directories(test_event_driver_params PRIVATE
+                           ${EVFUSE_SOURCE_ROOT}/services/event_driver)

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "evfuse/core/time.hpp"
+
 namespace evfuse::config {
 
 /// @brief One problem found by Params::validate(): the full key path and what was expected.
@@ -23,6 +25,10 @@ using Issues = std::vector<Issue>;
 void require_positive(Issues& issues, const std::string& key, double value);
 /// @brief Appends an issue when `value` is outside [lo, hi].
 void require_range(Issues& issues, const std::string& key, double value, double lo, double hi);
+/// @brief Appends an issue unless `start` is unset (epoch 0) or within [now - 60 s, now + 30 days]
+/// on the common clock: a shared replay start in the past would replay at full speed, and a value
+/// in milliseconds (1e12) lies in the year 33658.
+void require_start_time(Issues& issues, const std::string& key, Timestamp start);
 /// @brief Appends an issue when `value` is not one of `allowed`.
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed);
