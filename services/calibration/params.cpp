@@ -94,11 +94,7 @@ config::Issues Params::validate() const {
   config::require_range(issues, "acceptance.max_error_px", max_error_px, 0.01, 100);
   validate_monitor(monitor, issues);
   if (output.topic.empty()) issues.push_back({"output.topic", "expected a topic"});
-  if (!output.result_path.empty() &&
-      !std::filesystem::is_directory(output.result_path.parent_path())) {
-    issues.push_back({"output.result_path", "expected a file in an existing folder, got '" +
-                                                output.result_path.string() + "'"});
-  }
+  config::require_writable_file(issues, "output.result_path", output.result_path);
   return issues;
 }
 

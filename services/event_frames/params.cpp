@@ -52,6 +52,7 @@ config::Issues Params::validate() const {
   config::Issues issues;
   service.validate(issues, "service");
   dds.validate(issues, "dds");
+  config::require_writable_file(issues, "output.report_path", output.report_path);
   if (input.events_topic.empty()) issues.push_back({"input.events_topic", "expected a topic"});
   if (sensor.width == 0 || sensor.height == 0) {
     issues.push_back({"sensor.width", "expected the event sensor's size in pixels"});

@@ -18,6 +18,7 @@ config::Issues Params::validate() const {
   config::Issues issues;
   service.validate(issues, "service");
   dds.validate(issues, "dds");
+  config::require_writable_file(issues, "monitor.json_lines_path", monitor.json_lines);
   auto s = [](Nanoseconds d) { return std::chrono::duration<double>(d).count(); };
   config::require_positive(issues, "monitor.report_period_s", s(monitor.report_period));
   config::require_positive(issues, "monitor.stale_after_s", s(monitor.stale_after));

@@ -28,6 +28,7 @@ config::Issues Params::validate() const {
   config::Issues issues;
   service.validate(issues, "service");
   dds.validate(issues, "dds");
+  config::require_writable_file(issues, "output.report_path", output.report_path);
   if (input.image_topic.empty()) issues.push_back({"input.image_topic", "expected a topic"});
   config::require_range(issues, "input.width", input.width, 1, 16384);
   config::require_range(issues, "input.height", input.height, 1, 16384);

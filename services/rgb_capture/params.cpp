@@ -141,6 +141,7 @@ config::Issues Params::validate() const {
   config::Issues issues;
   service.validate(issues, "service");
   dds.validate(issues, "dds");
+  config::require_writable_file(issues, "output.report_path", output.report_path);
   config::require_one_of(issues, "source", source, {"aravis", "files"});
   if (source == "aravis") validate_camera(camera, issues);
   if (source == "files") validate_files(files, issues);

@@ -1,5 +1,7 @@
 #include "evfuse/config/issues.hpp"
 
+#include <unistd.h>
+
 #include <sstream>
 
 namespace evfuse::config {
@@ -30,6 +32,20 @@ void require_start_time(Issues& issues, const std::string& key, Timestamp start)
      << std::chrono::duration<double>(now.time_since_epoch()).count() << "), got "
      << std::chrono::duration<double>(start.time_since_epoch()).count();
   issues.push_back({key, os.str()});
+}
+
+void require_writable_file(Issues& issues, const std::string& key,
+                           const std::filesystem::path& file) {
+  if (file.empty()) return;
+  const std::filesystem::path dir = file.parent_path().empty() ? "." : file.parent_path();
+  const std::string got = "'" + file.string() + "'";
+  if (std::filesystem::is_directory(file)) {
+    issues.push_back({key, "expected a file, got the folder " + got});
+  } else if (!std::filesystem::is_directory(dir)) {
+    issues.push_back({key, "expected a file in an existing folder, got " + got});
+  } else if (access(dir.c_str(), W_OK) != 0) {
+    issues.push_back({key, "expected a file in a writable folder, got " + got});
+  }
 }
 
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,

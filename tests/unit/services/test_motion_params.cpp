@@ -1,6 +1,8 @@
 // motion service adapters: deploy/config/motion.yaml loads and bad values name file:line:key
 // (the Image conversions moved to tests/unit/wire/test_image.cpp).
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -37,11 +39,26 @@ TEST(MotionParams, DeployedConfigLoads) {
 
 TEST(MotionParams, ReportPathResolvesAgainstTheFile) {
   auto r = config::load<Params>(config::Document::parse(
-      test::replace(kFile.text(), "report_path: \"\"", "report_path: out/motion.json"),
+      test::replace(kFile.text(), "report_path: \"\"", "report_path: ../systemd/motion.json"),
       "motion.yaml", EVFUSE_SOURCE_DIR "/deploy/config"));
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_EQ(r->output.report_path.lexically_normal(),
-            std::filesystem::path(EVFUSE_SOURCE_DIR "/deploy/config/out/motion.json"));
+            std::filesystem::path(EVFUSE_SOURCE_DIR "/deploy/systemd/motion.json"));
+}
+
+// A report that cannot be written was lost silently at exit: refused before the start now.
+TEST(MotionParams, ReportPathMustBeWritable) {
+  const std::string line = "report_path: \"\"";
+  const std::string at =
+      "motion.yaml:" + std::to_string(kFile.line_of(line)) + ": key 'output.report_path': ";
+  EXPECT_EQ(kFile.error_of(test::replace(kFile.text(), line, "report_path: /nonexistent/r.json")),
+            at + "expected a file in an existing folder, got '/nonexistent/r.json'");
+  EXPECT_EQ(kFile.error_of(test::replace(kFile.text(), line, "report_path: /tmp")),
+            at + "expected a file, got the folder '/tmp'");
+  if (geteuid() != 0) {
+    EXPECT_EQ(kFile.error_of(test::replace(kFile.text(), line, "report_path: /proc/r.json")),
+              at + "expected a file in a writable folder, got '/proc/r.json'");
+  }
 }
 
 TEST(MotionParams, BadValuesNameFileLineAndKey) {

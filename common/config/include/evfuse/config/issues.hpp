@@ -6,6 +6,7 @@
 /// Algorithm headers include this one; only the YAML readers (each library's config.hpp and
 /// common/config) include evfuse/config/document.hpp and so yaml-cpp.
 
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -29,6 +30,11 @@ void require_range(Issues& issues, const std::string& key, double value, double 
 /// on the common clock: a shared replay start in the past would replay at full speed, and a value
 /// in milliseconds (1e12) lies in the year 33658.
 void require_start_time(Issues& issues, const std::string& key, Timestamp start);
+/// @brief Appends an issue unless `file` is empty (off) or names a file (not a folder) in an
+/// existing folder this process may write: an output that could not be written would be lost
+/// at exit, so it is refused before the service starts (--check-config).
+void require_writable_file(Issues& issues, const std::string& key,
+                           const std::filesystem::path& file);
 /// @brief Appends an issue when `value` is not one of `allowed`.
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed);
