@@ -27,30 +27,24 @@ using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 const std::string kRecording = EVFUSE_SHARED_DATA_DIR "/events/gen3_640x480.evt2.raw";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << "config text changed: '" << from << "' not found";
-  if (pos != std::string::npos) s.replace(pos, from.size(), to);
-  return s;
-}
-
 struct FaultSetup {
   TempDir dir;
   std::string events = unique("events"), frame = unique("frame");
   std::filesystem::path driver_cfg, frames_cfg;
   FaultSetup() {
     std::string d = read_text(kConfigDir + "/event_driver.yaml");
-    d = replace(d, "../dds/evfuse_profiles.xml", kProfiles);
-    d = replace(d, "../../../shared/data/events/gen3_640x480.evt2.raw", kRecording);
-    d = replace(d, "evfuse/events/packets", events);
-    d = replace(d, "evfuse/events/triggers", unique("triggers"));
-    d = replace(d, "loop: false", "loop: true");
+    d = replace_once(d, "../dds/evfuse_profiles.xml", kProfiles);
+    d = replace_once(d, "../../../shared/data/events/gen3_640x480.evt2.raw", kRecording);
+    d = replace_once(d, "evfuse/events/packets", events);
+    d = replace_once(d, "evfuse/events/triggers", unique("triggers"));
+    d = replace_once(d, "loop: false", "loop: true");
     driver_cfg = dir.write("event_driver.yaml", d);
     std::string f = read_text(kConfigDir + "/event_frames.yaml");
-    f = replace(f, "../dds/evfuse_profiles.xml", kProfiles);
-    f = replace(f, "evfuse/events/packets", events);
-    f = replace(f, "calibration_topic: evfuse/calibration/extrinsic", "calibration_topic: \"\"");
-    f = replace(f, "evfuse/events/frame", frame);
+    f = replace_once(f, "../dds/evfuse_profiles.xml", kProfiles);
+    f = replace_once(f, "evfuse/events/packets", events);
+    f = replace_once(f, "calibration_topic: evfuse/calibration/extrinsic",
+                     "calibration_topic: \"\"");
+    f = replace_once(f, "evfuse/events/frame", frame);
     frames_cfg = dir.write("event_frames.yaml", f);
   }
 };

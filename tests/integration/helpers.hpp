@@ -83,6 +83,15 @@ inline Subprocess start(const std::vector<std::string>& argv,
   return std::move(p.value());
 }
 
+/// @brief `s` with the first `from` replaced by `to`; a test failure when `from` is missing (the
+/// deployed config text changed).
+inline std::string replace_once(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << "config text changed: '" << from << "' not found";
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
 /// @brief Reads a text file of the repository.
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);

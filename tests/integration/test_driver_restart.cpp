@@ -21,13 +21,6 @@ namespace {
 using std::chrono::milliseconds;
 const std::string kRecording = EVFUSE_SHARED_DATA_DIR "/events/gen3_640x480.evt2.raw";
 
-std::string replace(std::string s, const std::string& from, const std::string& to) {
-  const auto pos = s.find(from);
-  EXPECT_NE(pos, std::string::npos) << "config text changed: '" << from << "' not found";
-  if (pos != std::string::npos) s.replace(pos, from.size(), to);
-  return s;
-}
-
 struct RestartSetup {
   TempDir dir;
   std::string events = unique("events"), triggers = unique("triggers"), rgb = unique("rgb");
@@ -38,31 +31,32 @@ struct RestartSetup {
 
   RestartSetup() {
     std::string d = read_text(kConfigDir + "/event_driver.yaml");
-    d = replace(d, "../dds/evfuse_profiles.xml", kProfiles);
-    d = replace(d, "../../../shared/data/events/gen3_640x480.evt2.raw", kRecording);
-    d = replace(d, "evfuse/events/packets", events);
-    d = replace(d, "evfuse/events/triggers", triggers);
-    d = replace(d, "loop: false", "loop: true");
-    d = replace(d, "wait_for_subscribers_s: 5.0", "wait_for_subscribers_s: 10");
+    d = replace_once(d, "../dds/evfuse_profiles.xml", kProfiles);
+    d = replace_once(d, "../../../shared/data/events/gen3_640x480.evt2.raw", kRecording);
+    d = replace_once(d, "evfuse/events/packets", events);
+    d = replace_once(d, "evfuse/events/triggers", triggers);
+    d = replace_once(d, "loop: false", "loop: true");
+    d = replace_once(d, "wait_for_subscribers_s: 5.0", "wait_for_subscribers_s: 10");
     driver_cfg = dir.write("event_driver.yaml", d);
     std::string f = read_text(kConfigDir + "/event_frames.yaml");
-    f = replace(f, "../dds/evfuse_profiles.xml", kProfiles);
-    f = replace(f, "name: event_frames", "name: " + frames_name);
-    f = replace(f, "health_rate_hz: 1.0", "health_rate_hz: 4.0");
-    f = replace(f, "evfuse/events/packets", events);
-    f = replace(f, "calibration_topic: evfuse/calibration/extrinsic", "calibration_topic: \"\"");
-    f = replace(f, "evfuse/events/frame", frame);
-    f = replace(f, "report_path: \"\"", "report_path: \"" + report.string() + "\"");
+    f = replace_once(f, "../dds/evfuse_profiles.xml", kProfiles);
+    f = replace_once(f, "name: event_frames", "name: " + frames_name);
+    f = replace_once(f, "health_rate_hz: 1.0", "health_rate_hz: 4.0");
+    f = replace_once(f, "evfuse/events/packets", events);
+    f = replace_once(f, "calibration_topic: evfuse/calibration/extrinsic",
+                     "calibration_topic: \"\"");
+    f = replace_once(f, "evfuse/events/frame", frame);
+    f = replace_once(f, "report_path: \"\"", "report_path: \"" + report.string() + "\"");
     frames_cfg = dir.write("event_frames.yaml", f);
     std::string c = read_text(kConfigDir + "/calibration.yaml");
-    c = replace(c, "../dds/evfuse_profiles.xml", kProfiles);
-    c = replace(c, "name: calibration ", "name: " + calib_name + " ");
-    c = replace(c, "health_rate_hz: 1.0", "health_rate_hz: 4.0");
-    c = replace(c, "config: calibration_algorithm.yaml",
-                "config: " + kConfigDir + "/calibration_algorithm.yaml");
-    c = replace(c, "rgb_topic: evfuse/rgb/image", "rgb_topic: " + rgb);
-    c = replace(c, "events_topic: evfuse/events/packets", "events_topic: " + events);
-    c = replace(c, "topic: evfuse/calibration/extrinsic", "topic: " + unique("extrinsic"));
+    c = replace_once(c, "../dds/evfuse_profiles.xml", kProfiles);
+    c = replace_once(c, "name: calibration ", "name: " + calib_name + " ");
+    c = replace_once(c, "health_rate_hz: 1.0", "health_rate_hz: 4.0");
+    c = replace_once(c, "config: calibration_algorithm.yaml",
+                     "config: " + kConfigDir + "/calibration_algorithm.yaml");
+    c = replace_once(c, "rgb_topic: evfuse/rgb/image", "rgb_topic: " + rgb);
+    c = replace_once(c, "events_topic: evfuse/events/packets", "events_topic: " + events);
+    c = replace_once(c, "topic: evfuse/calibration/extrinsic", "topic: " + unique("extrinsic"));
     calib_cfg = dir.write("calibration.yaml", c);
   }
 };
