@@ -229,19 +229,15 @@ class Calibrator {
                    r.seconds_edges + r.seconds_chain + r.seconds_photometric);
   }
 
-  // Written next to the target, then renamed: a reader never sees half a file.
+  // Atomic (calib::write_result_yaml): a reader never sees half a file.
   void write_result(const calib::CalibrationResult& r) {
     const auto& path = p_.output.result_path;
     if (path.empty()) return;
-    auto tmp = path;
-    tmp += ".tmp";
     const cv::Size event(job_info_.sensor.width, job_info_.sensor.height);
-    Status s = calib::write_result_yaml(tmp, r, event, job_info_.rgb, "evfuse-calibration");
-    std::error_code ec;
-    if (s) std::filesystem::rename(tmp, path, ec);
-    if (!s || ec) {
+    if (Status s = calib::write_result_yaml(path, r, event, job_info_.rgb, "evfuse-calibration");
+        !s) {
       rt_.health().add_errors();
-      rt_.log().error("cannot write {}: {}", path.string(), !s ? s.error().message : ec.message());
+      rt_.log().error("{}", s.error().message);
     }
   }
 

@@ -102,14 +102,20 @@ class Frames {
     const std::uint64_t restarts = builder_.counts().timeline_restarts;
     builder_.process(info->meta.stamp, info->t_begin, info->t_end, decoded_,
                      [this](const BuiltFrame& f) { publish(f); });
-    if (builder_.counts().timeline_restarts != restarts) {
+    const bool restarted = builder_.counts().timeline_restarts != restarts;
+    if (restarted) {
       rt_.log().warn("event sensor time went back to {} us: filters and frames restarted",
                      info->t_begin.count());
     }
-    rt_.health().set_detail(
-        fmt::format("packets={} gaps={} missing={} restarts={} timeline_restarts={} frames={}",
-                    accepted_, sequence_.gaps(), sequence_.missing(), sequence_.restarts(),
-                    builder_.counts().timeline_restarts, published_));
+    // The detail is read once per health period: refresh it every 64 packets (64 ms at 1 ms
+    // packets) and at once on a gap or restart, not on every packet.
+    if (accepted_ % 64 == 1 || s.step == wire::SequenceStep::kGap ||
+        s.step == wire::SequenceStep::kRestart || restarted) {
+      rt_.health().set_detail(
+          fmt::format("packets={} gaps={} missing={} restarts={} timeline_restarts={} frames={}",
+                      accepted_, sequence_.gaps(), sequence_.missing(), sequence_.restarts(),
+                      builder_.counts().timeline_restarts, published_));
+    }
   }
 
   void publish(const BuiltFrame& f) {

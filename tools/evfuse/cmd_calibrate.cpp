@@ -176,22 +176,6 @@ std::filesystem::path result_target(const std::filesystem::path& out, bool ok) {
   return failed;
 }
 
-/// @brief Writes beside the target and renames: a reader never sees half a file, and a failed
-/// write leaves the old file as it was.
-Status write_atomic(const std::filesystem::path& path, const calib::CalibrationResult& r,
-                    cv::Size event_size, cv::Size rgb_size) {
-  auto tmp = path;
-  tmp += ".tmp";
-  if (Status s = calib::write_result_yaml(tmp, r, event_size, rgb_size); !s) return s;
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    return Error{"cannot write " + path.string() + ": " + ec.message()};
-  }
-  return {};
-}
-
 int run(const CalibrateOptions& o) {
   if (o.in.rgb.empty() && o.in.events.empty() && !o.eval.empty()) return evaluate_existing(o);
   if (o.in.rgb.empty() || o.in.events.empty()) {
@@ -215,7 +199,7 @@ int run(const CalibrateOptions& o) {
   }
   const auto& r = run->result;
   const auto target = result_target(o.out, r.status == calib::CalibStatus::kOk);
-  if (Status s = write_atomic(target, r, run->event_size, run->rgb_size); !s) {
+  if (Status s = calib::write_result_yaml(target, r, run->event_size, run->rgb_size); !s) {
     std::cerr << "evfuse calibrate: --out: " << s.error().message << "\n";
     return 2;
   }

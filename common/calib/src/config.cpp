@@ -1,5 +1,7 @@
 #include "evfuse/calib/config.hpp"
 
+#include "evfuse/core/atomic_file.hpp"
+
 #include <fstream>
 #include <iomanip>
 #include <sstream>
@@ -193,11 +195,10 @@ Status write_result_yaml(const std::filesystem::path& path, const CalibrationRes
   y << YAML::Key << "chain" << YAML::Value << r.seconds_chain;
   y << YAML::Key << "photometric" << YAML::Value << r.seconds_photometric;
   y << YAML::EndMap << YAML::EndMap << YAML::EndMap;
-  std::ofstream out(path);
-  out << "# evfuse calibrate: event pixel (x, y, 1) -> RGB pixel, row-major 3x3.\n"
-      << y.c_str() << "\n";
-  if (!out) return Error{"cannot write " + path.string()};
-  return {};
+  return write_file_atomically(
+      path,
+      std::string("# evfuse calibrate: event pixel (x, y, 1) -> RGB pixel, row-major 3x3.\n") +
+          y.c_str() + "\n");
 }
 
 Result<Mat3> read_transform_yaml(const std::filesystem::path& path) {

@@ -31,6 +31,7 @@ struct CalibrationConfig {
 /// the status is ok `transform` (9 numbers row-major, event px -> RGB px), `model`,
 /// `reprojection_error_px`, `pairs_used`, `frames_used` and diagnostics. A failed calibration
 /// writes its best matrix, if any, only as `rejected_transform`. `source` names the writer.
+/// Written atomically (write_file_atomically()).
 Status write_result_yaml(const std::filesystem::path& path, const CalibrationResult& r,
                          cv::Size event_size, cv::Size rgb_size,
                          std::string_view source = "evfuse calibrate");
