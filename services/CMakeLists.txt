@@ -11,7 +11,8 @@ target_link_libraries(evfuse_wire PUBLIC evfuse_core evfuse_geometry evfuse_even
 evfuse_warnings(evfuse_wire)
 
 add_library(evfuse_service_runtime runtime/src/args.cpp runtime/src/stop.cpp runtime/src/health.cpp
-            runtime/src/report.cpp runtime/src/runtime.cpp)
+            runtime/src/report.cpp runtime/src/runtime.cpp
+            runtime/src/instance_lock.cpp)
 target_include_directories(evfuse_service_runtime PUBLIC runtime/include)
 target_link_libraries(evfuse_service_runtime PUBLIC evfuse_config evfuse_dds evfuse_wire
                       spdlog::spdlog CLI11::CLI11 nlohmann_json::nlohmann_json

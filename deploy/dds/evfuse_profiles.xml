@@ -2,27 +2,30 @@
 <!--
   evfuse Fast DDS profiles (Fast DDS 2.9). All QoS lives here, never in code.
   Participants:
-    evfuse_local            one host: shared-memory transport (64 MiB segment) for discovery and
-                            any sample that cannot use data sharing; data sharing for plain types.
-    evfuse_udp_loopback     UDPv4 on 127.0.0.1 only, no shared memory (benchmark baseline, tests).
+    evfuse_local            one host: discovery and samples that cannot use data sharing over UDPv4
+                            on 127.0.0.1 (unicast, up to 32 participants); data sharing (zero-copy
+                            shared memory) for plain types. No Fast DDS shared-memory *transport*:
+                            in Fast DDS 2.9.1 every process sending to a port whose owner is
+                            stopped (SIGSTOP, a debugger) while holding the port's interprocess
+                            mutex aborts on the lock timeout; a UDP send never waits for a peer.
+    evfuse_udp_loopback     UDPv4 on 127.0.0.1 only, no data sharing in its bench_udp_* endpoints
+                            (benchmark baseline, tests).
     evfuse_discovery_client multi-host: UDPv4 + a Fast DDS discovery server
-                            (`fastdds discovery -i 0 -l <ip> -p 11811`); edit the server address.
+                            (`fastdds discovery -i 0 -l <ip> -p 11811`); edit the server address;
+                            data sharing between processes on one host.
   Endpoints: <family>_writer / <family>_reader, one pair per topic family of DESIGN.md.
 -->
 <dds xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
 <profiles>
   <transport_descriptors>
     <transport_descriptor>
-      <transport_id>evfuse_shm</transport_id>
-      <type>SHM</type>
-      <segment_size>67108864</segment_size>
-    </transport_descriptor>
-    <transport_descriptor>
       <transport_id>evfuse_udp_lo</transport_id>
       <type>UDPv4</type>
       <sendBufferSize>8388608</sendBufferSize>
       <receiveBufferSize>8388608</receiveBufferSize>
       <interfaceWhiteList><address>127.0.0.1</address></interfaceWhiteList>
+      <!-- SPDP goes to the ports of participant ids 0..31 on 127.0.0.1 (no multicast). -->
+      <maxInitialPeersRange>32</maxInitialPeersRange>
     </transport_descriptor>
     <transport_descriptor>
       <transport_id>evfuse_udp</transport_id>
@@ -34,16 +37,26 @@
 
   <participant profile_name="evfuse_local" is_default_profile="true">
     <rtps>
-      <userTransports><transport_id>evfuse_shm</transport_id></userTransports>
+      <userTransports><transport_id>evfuse_udp_lo</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
       <builtin>
+        <metatrafficUnicastLocatorList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </metatrafficUnicastLocatorList>
+        <initialPeersList>
+          <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+        </initialPeersList>
         <discovery_config>
-          <!-- Re-announce every second: a missed initial announcement costs 1 s, not 3 s;
-               a crashed process is forgotten after 6 s. -->
+          <!-- Re-announce every 0.5 s: a missed initial announcement, or a process continued
+               after a long SIGSTOP (both sides forgot each other after the lease), is matched
+               again within about a second; a crashed process is forgotten after 6 s. -->
           <leaseDuration><sec>6</sec></leaseDuration>
-          <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          <leaseAnnouncement><sec>0</sec><nanosec>500000000</nanosec></leaseAnnouncement>
         </discovery_config>
       </builtin>
+      <defaultUnicastLocatorList>
+        <locator><udpv4><address>127.0.0.1</address></udpv4></locator>
+      </defaultUnicastLocatorList>
     </rtps>
   </participant>
 
@@ -67,10 +80,7 @@
 
   <participant profile_name="evfuse_discovery_client">
     <rtps>
-      <userTransports>
-        <transport_id>evfuse_shm</transport_id>
-        <transport_id>evfuse_udp</transport_id>
-      </userTransports>
+      <userTransports><transport_id>evfuse_udp</transport_id></userTransports>
       <useBuiltinTransports>false</useBuiltinTransports>
       <builtin>
         <discovery_config>
@@ -114,6 +124,20 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
+  <!-- Images for monitors and test observers (viewers, the traffic control center): a copy over
+       UDP, never data sharing. In Fast DDS 2.9.1 a data-sharing reader's listener thread aborts
+       its whole process when the writer is stopped (SIGSTOP, a debugger) while it holds the
+       reader's notification mutex; a monitor must never die of a stalled producer. -->
+  <data_reader profile_name="sensor_monitor_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
   <!-- events/packets: zero-copy; a reader that keeps up gets every packet from the shared pool; KEEP_LAST so a stalled reader never stalls the driver (64 packets = 64 ms at 1 ms packets). BEST_EFFORT: with data sharing, Fast DDS 2.9.1 sends a reliable writer's periodic heartbeat to each reader through its notification mutex, and a stalled (SIGSTOPped) reader then makes that event thread throw and abort the driver. No reliable writer here uses data sharing. -->
   <data_writer profile_name="events_writer">
     <topic>
@@ -141,7 +165,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- events/triggers: small, reliable; over the shared-memory transport, not data sharing (see events_writer). -->
+  <!-- events/triggers: small, reliable; over UDP loopback, not data sharing (see events_writer). -->
   <data_writer profile_name="triggers_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
@@ -185,7 +209,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- fusion/objects: reliable; shared-memory transport locally (no data sharing, see events_writer), the network for consumers on other hosts. -->
+  <!-- fusion/objects: reliable; UDP (no data sharing, see events_writer), the network for consumers on other hosts. -->
   <data_writer profile_name="objects_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>

@@ -72,9 +72,7 @@ Params Params::from_yaml(const config::Node& root) {
   p.monitor = monitor_from(root.section("monitor"));
   const auto out = root.section("output");
   p.output = {out.get<std::string>("topic"), out.get<std::uint32_t>("sensor_id"), {}};
-  if (!out.get<std::string>("result_path").empty()) {
-    p.output.result_path = out.get_path("result_path");
-  }
+  p.output.result_path = out.get_output_path("result_path");
   return p;
 }
 
@@ -88,6 +86,9 @@ config::Issues Params::validate() const {
   config::require_range(issues, "schedule.window_s", seconds(schedule.window), 0.2, 60);
   config::require_range(issues, "schedule.max_fps", schedule.max_fps, 1, 200);
   config::require_range(issues, "schedule.period_s", seconds(schedule.period), 1, 86400);
+  config::require_memory(issues, "schedule.window_s",
+                         seconds(schedule.window) * schedule.max_fps * 1920.0 * 1200.0 * 3.0,
+                         "window_s x max_fps x 6.9 MB per 1920x1200 BGR frame");
   if (schedule.mode == Mode::kPeriodic && schedule.period < schedule.window) {
     issues.push_back({"schedule.period_s", "expected a period >= schedule.window_s"});
   }

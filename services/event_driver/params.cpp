@@ -1,6 +1,7 @@
 #include "params.hpp"
 
 #include "evfuse/events/config.hpp"
+#include "evfuse/io/event_source.hpp"
 
 namespace evfuse::event_driver {
 
@@ -93,6 +94,12 @@ config::Issues Params::validate() const {
     for (const auto& i : anti_flicker->validate()) issues.push_back(i);
   }
   return issues;
+}
+
+config::Issues Params::preflight() const {
+  auto src = io::FileEventSource::open({source.path, source.format, source.geometry, false, 4096});
+  if (!src) return {{"source.path", src.error().message}};
+  return {};
 }
 
 }  // namespace evfuse::event_driver

@@ -49,6 +49,9 @@ struct Params {
 
   static Params from_yaml(const config::Node& root);
   config::Issues validate() const;
+  /// @brief What --check-config checks beyond validate(): the recording opens, is a regular file
+  /// and of a known format, and the sensor geometry is known (header or `source.width/height`).
+  config::Issues preflight() const;
 };
 
 }  // namespace evfuse::event_driver

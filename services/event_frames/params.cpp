@@ -6,6 +6,9 @@ namespace evfuse::event_frames {
 
 namespace {
 
+constexpr double kPeakEventRate = 30e6;     // events/s the frame builder prefaults for
+constexpr double kStateBytesPerPixel = 64;  // filters' timestamps, frames, time surface (bound)
+
 cv::Matx33d matrix(const config::Node& n, std::string_view key) {
   const auto v = n.get_list<double>(key);
   if (v.size() != 9) n.fail(key, "expected 9 numbers (row-major 3x3)");
@@ -43,8 +46,7 @@ Params Params::from_yaml(const config::Node& root) {
   const auto out = root.section("output");
   p.output.frame_topic = out.get<std::string>("frame_topic");
   p.output.sensor_id = out.get<std::uint32_t>("sensor_id");
-  if (!out.get<std::string>("report_path").empty())
-    p.output.report_path = out.get_path("report_path");
+  p.output.report_path = out.get_output_path("report_path");
   return p;
 }
 
@@ -62,6 +64,14 @@ config::Issues Params::validate() const {
     i.key = "accumulation." + i.key.substr(i.key.find('.') + 1);
     issues.push_back(i);
   }
+  const double span_s =
+      std::chrono::duration<double>(accumulation.retention + accumulation.window).count();
+  config::require_memory(issues, "accumulation.window_s",
+                         span_s * kPeakEventRate * static_cast<double>(sizeof(Event)),
+                         "(window_s + retention) x 30 Mev/s peak x 16 B per event, prefaulted");
+  config::require_memory(issues, "sensor.width",
+                         double(sensor.width) * double(sensor.height) * kStateBytesPerPixel,
+                         "width x height x 64 B of per-pixel filter and frame state");
   if (accumulation.period.count() == 0 && input.rgb_topic.empty()) {
     issues.push_back({"accumulation.frame_rate_hz",
                       "expected a rate > 0 when input.rgb_topic is empty (no frame times)"});

@@ -9,8 +9,7 @@ Params Params::from_yaml(const config::Node& root) {
   const config::Node m = root.section("monitor");
   p.monitor.report_period = m.get_seconds("report_period_s");
   p.monitor.stale_after = m.get_seconds("stale_after_s");
-  const auto path = m.get<std::string>("json_lines_path");
-  p.monitor.json_lines = path.empty() ? std::filesystem::path() : m.get_path("json_lines_path");
+  p.monitor.json_lines = m.get_output_path("json_lines_path");
   return p;
 }
 

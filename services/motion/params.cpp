@@ -18,9 +18,7 @@ Params Params::from_yaml(const config::Node& root) {
   p.output.mask_topic = out.get<std::string>("mask_topic");
   p.output.difference_topic = out.get<std::string>("difference_topic");
   p.output.sensor_id = out.get<std::uint32_t>("sensor_id");
-  if (!out.get<std::string>("report_path").empty()) {
-    p.output.report_path = out.get_path("report_path");
-  }
+  p.output.report_path = out.get_output_path("report_path");
   return p;
 }
 

@@ -133,7 +133,7 @@ Params Params::from_yaml(const config::Node& root) {
   p.output.sensor_id = out.get<std::uint32_t>("sensor_id");
   p.output.undistort = optional_path(out, "undistort");
   p.output.checksum = out.get<bool>("checksum");
-  p.output.report_path = optional_path(out, "report_path");
+  p.output.report_path = out.get_output_path("report_path");
   return p;
 }
 

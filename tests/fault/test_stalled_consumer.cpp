@@ -9,6 +9,7 @@
 // EVFUSE_FAULT_REPEATS times each (default 20), with a busy loop on every core beside them.
 #include <signal.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <optional>
@@ -56,7 +57,9 @@ class Observer {
     auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "fault-observer"});
     EXPECT_TRUE(part.ok()) << part.error().message;
     auto p = dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_reader");
-    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_reader");
+    // Frames as a copy (sensor_monitor_reader): a data-sharing reader of the SIGSTOPped
+    // event_frames can be aborted by Fast DDS 2.9.1 (see deploy/dds/evfuse_profiles.xml).
+    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_monitor_reader");
     EXPECT_TRUE(p.ok() && f.ok());
     packets_.emplace(std::move(p.value()));
     frames_.emplace(std::move(f.value()));
@@ -68,18 +71,25 @@ class Observer {
     while (Clock::now() < end) {
       packets += packets_->take(64)->size();
       const std::size_t n = frames_->take(8)->size();
-      if (n > 0) last_frame = Clock::now();
+      if (n > 0) frame_times_.push_back(Clock::now());
       frames += n;
       std::this_thread::sleep_for(milliseconds(2));
     }
   }
 
+  /// @brief The first frame's arrival after `t`, if any.
+  std::optional<Clock::time_point> first_frame_after(Clock::time_point t) const {
+    const auto it = std::upper_bound(frame_times_.begin(), frame_times_.end(), t);
+    if (it == frame_times_.end()) return std::nullopt;
+    return *it;
+  }
+
   std::uint64_t packets = 0, frames = 0;
-  std::optional<Clock::time_point> last_frame;
 
  private:
   std::optional<dds::Subscriber<wire::EventPacketTopic>> packets_;
   std::optional<dds::Subscriber<wire::ImageTopic>> frames_;
+  std::vector<Clock::time_point> frame_times_;
 };
 
 /// A busy loop on every core while it lives (CPU starvation beside the stops).
@@ -132,10 +142,16 @@ TEST(StalledConsumer, ProducerSurvivesAtFullRateAndTheConsumerResumes) {
       const double rate = static_cast<double>(obs.packets - before) / stop_s;
       const auto continued = Clock::now();
       obs.run_for(std::chrono::seconds(2));
-      const bool resumed = obs.last_frame && *obs.last_frame > continued;
+      const bool resumed = obs.first_frame_after(continued).has_value();
       std::cout << "stop " << stop_s << " s: driver " << (ed.running() ? "alive" : "DEAD") << ", "
                 << rate << " packets/s during the stop, consumer "
-                << (resumed ? "resumed" : "did NOT resume") << "\n";
+                << (resumed ? "resumed after " +
+                                  std::to_string(std::chrono::duration<double>(
+                                                     *obs.first_frame_after(continued) - continued)
+                                                     .count()) +
+                                  " s"
+                            : std::string("did NOT resume within 2 s"))
+                << std::endl;
       ASSERT_TRUE(ed.running()) << "event_driver died: " << ed.err();
       ASSERT_TRUE(ef.running()) << "event_frames died: " << ef.err();
       EXPECT_GE(rate, 950.0) << "the producer slowed down during a " << stop_s << " s stop";

@@ -102,5 +102,77 @@ TEST(ConfigErrors, RunForBeyondItsRangeIsAUsageError) {
   }
 }
 
+Outcome check_config(const TempDir& dir, const std::string& text) {
+  const auto file = dir.write("health_monitor.yaml", text);
+  auto p = start({service_binary("health_monitor"), "--config", file.string(), "--check-config"});
+  const auto code = p.wait(std::chrono::milliseconds(10000));
+  return {code.value_or(-1), p.err()};
+}
+
+std::string last_line(const std::string& s) {
+  const auto end = s.find_last_not_of('\n');
+  const auto begin = s.rfind('\n', end);
+  return s.substr(begin == std::string::npos ? 0 : begin + 1, end + 1 - (begin + 1));
+}
+
+// --check-config (systemd's ExecStartPre) refuses what would make the start fail: a broken,
+// empty or directory profiles file, a missing participant or endpoint profile.
+TEST(ConfigErrors, CheckConfigRefusesWhatTheStartWouldFailOn) {
+  TempDir dir;
+  const std::string text = good_config();
+  const int line = line_of(text, "profiles_file:");
+  const auto broken = dir.write("broken.xml", "<dds><profiles><participant profile_name=");
+  const auto empty = dir.write("empty.xml", "");
+  const auto no_endpoints = dir.write(
+      "part.xml",
+      "<dds xmlns=\"http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles\"><profiles>"
+      "<participant profile_name=\"evfuse_local\"><rtps/></participant></profiles></dds>");
+  std::filesystem::create_directories(dir.path / "folder.xml");
+  for (const auto& [file, why] : std::vector<std::pair<std::filesystem::path, std::string>>{
+           {broken, "Fast DDS rejected the XML profile file"},
+           {empty, "Fast DDS rejected the XML profile file"},
+           {dir.path / "folder.xml", "DDS profile file not found (or not a regular file)"},
+           {no_endpoints, "no data_writer profile 'sensor_writer'"}}) {
+    const auto o = check_config(dir, replace(text, kProfiles, file.string()));
+    EXPECT_EQ(o.code, 2) << file;
+    EXPECT_EQ(last_line(o.err), (dir.path / "health_monitor.yaml").string() + ":" +
+                                    std::to_string(line) +
+                                    ": key 'dds.profiles_file': " + file.string() + ": " + why);
+  }
+  const auto o = check_config(
+      dir, replace(text, "participant_profile: evfuse_local", "participant_profile: evfuse_locl"));
+  EXPECT_EQ(o.code, 2);
+  EXPECT_EQ(last_line(o.err), (dir.path / "health_monitor.yaml").string() + ":" +
+                                  std::to_string(line_of(text, "participant_profile:")) +
+                                  ": key 'dds.participant_profile': " + kProfiles +
+                                  ": no participant profile 'evfuse_locl'");
+}
+
+// A second process with the same service.name on the same domain exits 3 at once, naming the
+// first; the first runs on untouched, and once it is gone the name is free again.
+TEST(ConfigErrors, TwoInstancesOfOneNameAreRefused) {
+  TempDir dir;
+  const std::string name = "it_monitor_" + std::to_string(getpid());
+  const auto file = dir.write("health_monitor.yaml",
+                              replace(good_config(), "name: health_monitor", "name: " + name));
+  auto first = start({service_binary("health_monitor"), "--config", file.string()});
+  for (int i = 0; i < 100 && first.err().find("ready") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ASSERT_NE(first.err().find("ready"), std::string::npos) << first.err();
+  auto second = start({service_binary("health_monitor"), "--config", file.string()});
+  EXPECT_EQ(second.wait(std::chrono::milliseconds(10000)), 3);
+  EXPECT_NE(second.err().find("another instance named '" + name + "' runs on DDS domain 0 (pid " +
+                              std::to_string(first.pid()) + ","),
+            std::string::npos)
+      << second.err();
+  EXPECT_TRUE(first.running());
+  first.signal(SIGTERM);
+  EXPECT_EQ(first.wait(std::chrono::milliseconds(10000)), 0) << first.err();
+  auto third =
+      start({service_binary("health_monitor"), "--config", file.string(), "--run-for", "1"});
+  EXPECT_EQ(third.wait(std::chrono::milliseconds(10000)), 0) << third.err();
+}
+
 }  // namespace
 }  // namespace evfuse::it

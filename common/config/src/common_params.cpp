@@ -13,7 +13,16 @@ ServiceSection ServiceSection::from_yaml(const Node& n) {
 }
 
 void ServiceSection::validate(Issues& issues, const std::string& prefix) const {
-  if (name.empty()) issues.push_back({prefix + ".name", "expected a non-empty name"});
+  const bool safe = !name.empty() && name.size() <= 64 &&
+                    name.find_first_not_of(
+                        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                        "0123456789_.-") == std::string::npos &&
+                    name.front() != '.' && name.front() != '-';
+  if (!safe) {
+    issues.push_back({prefix + ".name",
+                      "expected 1-64 characters of A-Z a-z 0-9 _ . - (not starting with . or -); "
+                      "it names logs, health rows and lock files"});
+  }
   require_one_of(issues, prefix + ".log_level", log_level,
                  {"trace", "debug", "info", "warn", "error", "critical", "off"});
   require_range(issues, prefix + ".health_rate_hz", health_rate_hz, 0.01, 100.0);

@@ -158,7 +158,7 @@ Nanoseconds Node::get_seconds(std::string_view key) const {
   const double s = get<double>(key);
   // Nanoseconds hold +-9.2e9 s; beyond +-4e9 s (year 2096) a value is a typo, not a setting.
   if (!(std::abs(s) <= 4e9))
-    fail(key, "expected a number of seconds within +-4e9, got " + std::to_string(s));
+    fail(key, "expected a number of seconds within +-4e9, got " + child(key).Scalar());
   return seconds_to_ns(s);
 }
 
@@ -166,6 +166,19 @@ std::filesystem::path Node::get_path(std::string_view key) const {
   std::filesystem::path p = get<std::string>(key);
   if (p.empty()) fail(key, "expected a path, got an empty string");
   return p.is_absolute() ? p : (doc_->base_dir / p).lexically_normal();
+}
+
+std::filesystem::path Node::get_output_path(std::string_view key) const {
+  const std::filesystem::path given = get<std::string>(key);
+  if (given.empty()) return {};
+  for (const auto& part : given) {
+    if (part == "..") {
+      fail(key,
+           "expected an output path without '..' (under this file's folder or absolute), got '" +
+               given.string() + "'");
+    }
+  }
+  return given.is_absolute() ? given : (doc_->base_dir / given).lexically_normal();
 }
 
 Node Node::section(std::string_view key) const {

@@ -48,6 +48,25 @@ void require_writable_file(Issues& issues, const std::string& key,
   }
 }
 
+std::uint64_t physical_memory_bytes() {
+  const long pages = sysconf(_SC_PHYS_PAGES);
+  const long page = sysconf(_SC_PAGE_SIZE);
+  return pages > 0 && page > 0
+             ? static_cast<std::uint64_t>(pages) * static_cast<std::uint64_t>(page)
+             : 0;
+}
+
+void require_memory(Issues& issues, const std::string& key, double implied_bytes,
+                    const std::string& formula) {
+  const double ram = static_cast<double>(physical_memory_bytes());
+  if (ram <= 0 || implied_bytes <= ram / 2) return;
+  std::ostringstream os;
+  os.precision(3);
+  os << "implies " << implied_bytes / 1e9 << " GB (" << formula << "), more than half of this "
+     << "machine's " << ram / 1e9 << " GB of memory";
+  issues.push_back({key, os.str()});
+}
+
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed) {
   for (const auto& a : allowed) {

@@ -1,5 +1,7 @@
 #include "evfuse/io/event_source.hpp"
 
+#include <algorithm>
+
 namespace evfuse::io {
 
 Result<std::unique_ptr<FileEventSource>> FileEventSource::open(const Params& params) {
@@ -7,8 +9,15 @@ Result<std::unique_ptr<FileEventSource>> FileEventSource::open(const Params& par
   if (Status st = s->reader_.open(params.path, params.format); !st) return st.error();
   s->geometry_ = params.geometry.width > 0 ? params.geometry : s->reader_.geometry();
   if (s->geometry_.width == 0 || s->geometry_.height == 0) {
+    const auto& problems = s->reader_.header().problems;
+    const auto bad = std::find_if(problems.begin(), problems.end(), [](const std::string& p) {
+      return p.find("sensor") != std::string::npos;
+    });
     return Error{params.path.string() +
-                 ": the file does not state the sensor geometry; set it in the config"};
+                 (bad == problems.end()
+                      ? std::string(": the file does not state the sensor geometry")
+                      : ": header field " + *bad) +
+                 "; set the geometry in the config"};
   }
   return s;
 }

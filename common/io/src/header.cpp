@@ -91,15 +91,31 @@ void interpret(FileHeader& header) {
   SensorSize from_generation{};
   for (const auto& [key, value] : header.fields) {
     if (iequals(key, "evt")) {
-      if (const auto f = parse_format("evt" + std::string(value))) from_evt = *f;
+      if (const auto f = parse_format("evt" + std::string(value))) {
+        from_evt = *f;
+      } else {
+        header.problems.push_back("'evt " + value +
+                                  "': unknown event format (expected 2.0, 2.1 or 3.0)");
+      }
     } else if (iequals(key, "format")) {
       parse_format_field(value, from_format, from_format_size);
+      if (from_format == Format::kUnknown) {
+        header.problems.push_back("'format " + value +
+                                  "': unknown event format (expected EVT2, EVT21 or EVT3)");
+      }
     } else if (iequals(key, "geometry")) {
       if (!from_geometry) from_geometry = parse_wxh(value);
-    } else if (iequals(key, "width")) {
-      if (!width) width = parse_dim(value);
-    } else if (iequals(key, "height")) {
-      if (!height) height = parse_dim(value);
+      if (!from_geometry) {
+        header.problems.push_back("'geometry " + value +
+                                  "': not a sensor size (WxH, 1..65535 px per side)");
+      }
+    } else if (iequals(key, "width") || iequals(key, "height")) {
+      auto& dim = iequals(key, "width") ? width : height;
+      if (!dim) dim = parse_dim(value);
+      if (!dim) {
+        header.problems.push_back("'" + key + " " + value +
+                                  "': not a sensor dimension (1..65535 px)");
+      }
     } else if (iequals(key, "plugin_name") || iequals(key, "sensor_name")) {
       if (from_generation == SensorSize{}) from_generation = geometry_from_generation(value);
     } else if (iequals(key, "sensor_generation") || iequals(key, "generation")) {

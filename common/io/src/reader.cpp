@@ -23,9 +23,32 @@ Status check_dat(const FileHeader& header, const std::filesystem::path& path) {
 
 }  // namespace
 
+namespace {
+
+// open() of a FIFO blocks until a writer appears, beyond SIGTERM and --run-for; a device never
+// ends. Recordings are regular files (live cameras are sources of their own).
+Status require_regular_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st))
+    return Error{"event file " + path.string() + ": not found"};
+  const char* kind = std::filesystem::is_directory(st)        ? "a directory"
+                     : std::filesystem::is_fifo(st)           ? "a FIFO"
+                     : std::filesystem::is_character_file(st) ? "a character device"
+                     : std::filesystem::is_block_file(st)     ? "a block device"
+                     : std::filesystem::is_socket(st)         ? "a socket"
+                                                              : nullptr;
+  if (kind == nullptr) return {};
+  return Error{"event file " + path.string() + ": is " + kind +
+               "; expected a regular recording file"};
+}
+
+}  // namespace
+
 Status EventFileReader::open(const std::filesystem::path& path, std::optional<Format> format) {
   *this = EventFileReader{};
   if (format && *format == Format::kUnknown) format.reset();
+  if (Status st = require_regular_file(path); !st) return st;
   file_.open(path, std::ios::binary);
   if (!file_) return Error{"cannot open event file " + path.string()};
   std::vector<std::uint8_t> head(kMaxHeaderBytes);
@@ -44,9 +67,10 @@ Status EventFileReader::open(const std::filesystem::path& path, std::optional<Fo
   format_ = format ? *format : header_.format;
   if (format_ == Format::kUnknown) format_ = format_from_extension(path.filename().string());
   if (format_ == Format::kUnknown) {
-    return Error{"event file " + path.string() +
-                 ": format unknown (no '% evt' or '% format' header field, extension not "
-                 "recognised); pass a format (evt2, evt21, evt3, dat, text)"};
+    const std::string why = header_.problems.empty() ? "no '% evt' or '% format' header field"
+                                                     : "header field " + header_.problems.front();
+    return Error{"event file " + path.string() + ": format unknown (" + why +
+                 ", extension not recognised); pass a format (evt2, evt21, evt3, dat, text)"};
   }
   if (format_ == Format::kDat) {
     if (Status s = check_dat(header_, path); !s) return s;

@@ -21,6 +21,7 @@ std::optional<ServiceArgs> parse_args(int argc, char** argv, const ServiceInfo& 
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
   app.add_option("--run-for", args.run_for_s,
                  "stop after this many seconds, at most 1e9 (0: until signalled)")
+      ->check(CLI::Number)
       ->check(CLI::Range(0.0, 1e9));
   try {
     app.parse(argc, argv);

@@ -36,6 +36,15 @@ Nanoseconds watchdog_period() {
 }
 }  // namespace
 
+dds::ProfileNeeds endpoint_profiles() {
+  dds::ProfileNeeds n;
+  for (const char* family : {"sensor", "events", "triggers", "calibration", "health"}) {
+    n.writers.push_back(std::string(family) + "_writer");
+    n.readers.push_back(std::string(family) + "_reader");
+  }
+  return n;
+}
+
 Runtime::Runtime(StopSignal& stop, config::ServiceSection service, const ServiceArgs& args)
     : stop_(stop), service_(std::move(service)) {
   if (args.run_for_s > 0) deadline_ = CommonClock::now() + seconds_to_ns(args.run_for_s);
@@ -50,6 +59,9 @@ Result<std::unique_ptr<Runtime>> Runtime::create(const config::ServiceSection& s
                                                  const config::DdsSection& dds_cfg,
                                                  const ServiceArgs& args, StopSignal& stop) {
   std::unique_ptr<Runtime> rt(new Runtime(stop, service, args));
+  auto instance = InstanceLock::acquire(dds_cfg.domain_id, service.name);
+  if (!instance) return instance.error();
+  rt->instance_.emplace(std::move(instance.value()));
   for (const auto& f : dds::clean_stale_shared_memory()) {
     rt->log().warn("removed stale shared-memory file {}", f);
   }
@@ -155,6 +167,7 @@ void Runtime::housekeeping() {
     }
     if (std::chrono::steady_clock::now() >= next_health) {
       next_health += service_.health_period;
+      dds::harden_shared_memory();  // pools of writers created since
       publish_health(nullptr);
     }
   }

@@ -85,11 +85,13 @@ TEST(ConfigDocument, DuplicateKeyNamesBothLines) {
 
 TEST(ConfigDocument, SecondsBeyondTheNanosecondRangeAreRefused) {
   EXPECT_EQ(error_of(replace(kGood, "window_s: 0.005", "window_s: 1e300")),
-            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got " +
-                std::to_string(1e300));
+            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got "
+            "1e300");
   EXPECT_EQ(error_of(replace(kGood, "window_s: 0.005", "window_s: -5e9")),
-            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got " +
-                std::to_string(-5e9));
+            "demo.yaml:7: key 'stream.window_s': expected a number of seconds within +-4e9, got "
+            "-5e9");
+  EXPECT_EQ(error_of(replace(kGood, "window_s: 0.005", "window_s: abc")),
+            "demo.yaml:7: key 'stream.window_s': expected a number, got 'abc'");
 }
 
 TEST(ConfigIssues, StartTimes) {
@@ -159,6 +161,60 @@ TEST(ConfigDocument, RelativePathsResolveAgainstTheFile) {
   auto doc = Document::parse("p: ../dds/x.xml\n", "cfg.yaml", "/etc/evfuse/config");
   ASSERT_TRUE(doc.ok());
   EXPECT_EQ(doc->root().get_path("p"), std::filesystem::path("/etc/evfuse/dds/x.xml"));
+}
+
+TEST(ConfigDocument, OutputPathsMayNotClimbOutOfTheirFolder) {
+  auto doc = Document::parse(
+      "a: reports/run.json\nb: ../../etc/passwd\nc: /var/lib/evfuse/x\n"
+      "d: ''\ne: out/../../x\n",
+      "cfg.yaml", "/etc/evfuse/config");
+  ASSERT_TRUE(doc.ok());
+  const Node r = doc->root();
+  EXPECT_EQ(r.get_output_path("a"), std::filesystem::path("/etc/evfuse/config/reports/run.json"));
+  EXPECT_EQ(r.get_output_path("c"), std::filesystem::path("/var/lib/evfuse/x"));
+  EXPECT_EQ(r.get_output_path("d"), std::filesystem::path());
+  for (const char* key : {"b", "e"}) {
+    try {
+      r.get_output_path(key);
+      ADD_FAILURE() << key << " accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("expected an output path without '..'"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+TEST(CommonSections, ServiceNamesAreSafeForLogsAndLockFiles) {
+  for (const std::string& bad :
+       std::vector<std::string>{"ev\x1b[31mil", "a b", "../x", "-x", std::string(65, 'a'), "a/b"}) {
+    ServiceSection s{bad, "info", 1, std::chrono::seconds(1)};
+    Issues issues;
+    s.validate(issues, "service");
+    ASSERT_EQ(issues.size(), 1u) << bad;
+    EXPECT_EQ(issues[0].key, "service.name");
+  }
+  for (const std::string& good :
+       std::vector<std::string>{"event_frames", "rsu-3.event_frames", std::string(64, 'a')}) {
+    ServiceSection s{good, "info", 1, std::chrono::seconds(1)};
+    Issues issues;
+    s.validate(issues, "service");
+    EXPECT_TRUE(issues.empty()) << good;
+  }
+}
+
+TEST(ConfigIssues, MemoryImpliedBySettingsIsBoundedByThisMachine) {
+  const double ram = static_cast<double>(physical_memory_bytes());
+  ASSERT_GT(ram, 0);
+  Issues issues;
+  require_memory(issues, "k.small", ram / 4, "a quarter");
+  EXPECT_TRUE(issues.empty());
+  require_memory(issues, "k.big", ram, "all of it");
+  ASSERT_EQ(issues.size(), 1u);
+  EXPECT_EQ(issues[0].key, "k.big");
+  EXPECT_NE(issues[0].message.find("(all of it), more than half of this machine's"),
+            std::string::npos)
+      << issues[0].message;
 }
 
 TEST(CommonSections, ServiceSectionValidation) {

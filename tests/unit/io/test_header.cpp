@@ -48,6 +48,21 @@ TEST(Header, GeometryFromFieldsOrGeneration) {
   EXPECT_EQ(g("% format EVT21;width=1280\n% geometry 640x480\n"), (SensorSize{640, 480}));
 }
 
+TEST(Header, UnusableFieldsAreNamedNotDropped) {
+  auto problems = [](std::string_view s) {
+    auto b = bytes_of(s);
+    return parse_header(b, HeaderStyle::kRaw).value().problems;
+  };
+  EXPECT_EQ(problems("% evt 9.9\n"),
+            std::vector<std::string>{"'evt 9.9': unknown event format (expected 2.0, 2.1 or 3.0)"});
+  EXPECT_EQ(problems("% geometry 99999x99999\n"),
+            std::vector<std::string>{
+                "'geometry 99999x99999': not a sensor size (WxH, 1..65535 px per side)"});
+  EXPECT_EQ(problems("% Width 0\n"),
+            std::vector<std::string>{"'Width 0': not a sensor dimension (1..65535 px)"});
+  EXPECT_TRUE(problems("% evt 3.0\n% geometry 1280x720\n").empty());
+}
+
 TEST(Header, FormatNames) {
   auto f = [](std::string_view s) {
     auto b = bytes_of(s);

@@ -98,5 +98,23 @@ TEST(CalibrationParams, AlgorithmFileErrorsNameThatFile) {
   EXPECT_NE(wrong.find("calibration.yaml"), std::string::npos) << wrong;
 }
 
+// Both ranges allowed 60 s x 200 fps of 6.9 MB frames = 83 GB; the memory check refuses it on a
+// machine with less than 166 GB, naming the key and the formula.
+TEST(CalibrationParams, FrameBufferIsBoundedByMemory) {
+  const std::string t = kFile.text();
+  const std::string edited = test::replace(test::replace(t, "window_s: 4.0", "window_s: 60"),
+                                           "max_fps: 12.5", "max_fps: 200");
+  const std::string e = kFile.error_of(edited);
+  if (static_cast<double>(config::physical_memory_bytes()) / 2 < 82.9e9) {
+    EXPECT_EQ(e.rfind("calibration.yaml:" + std::to_string(kFile.line_of("window_s: 4.0")) +
+                          ": key 'schedule.window_s': implies 82.9 GB (window_s x max_fps x 6.9 "
+                          "MB per 1920x1200 BGR frame), more than half",
+                      0),
+              0U)
+        << e;
+  }
+  EXPECT_EQ(kFile.error_of(t), "");
+}
+
 }  // namespace
 }  // namespace evfuse::calibration

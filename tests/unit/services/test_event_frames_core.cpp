@@ -180,5 +180,34 @@ TEST(FrameBuilder, Mono8ScalesSurfaces) {
   EXPECT_EQ(s.at<std::uint8_t>(2), 0);
 }
 
+// A window that passes its range check can still prefault more memory than the machine has:
+// refused before start with the key and the formula.
+TEST(EventFramesParams, WindowAndSensorAreBoundedByMemory) {
+  const std::string t = kFile.text();
+  const double ram = static_cast<double>(config::physical_memory_bytes());
+  ASSERT_GT(ram, 0);
+  EXPECT_EQ(kFile.error_of(t), "");
+  // 100 s x 30 Mev/s x 16 B = 48 GB: more than half of any machine that runs these tests below
+  // 96 GB; beyond that the check must pass instead.
+  const std::string e = kFile.error_of(test::replace(t, "window_s: 0.005 ", "window_s: 100 "));
+  if (ram / 2 < 48e9) {
+    EXPECT_EQ(e.rfind("event_frames.yaml:" + std::to_string(kFile.line_of("window_s: 0.005 ")) +
+                          ": key 'accumulation.window_s': implies 48 GB ((window_s + retention) x "
+                          "30 Mev/s peak x 16 B per event, prefaulted), more than half of this "
+                          "machine's",
+                      0),
+              0U)
+        << e;
+  } else {
+    EXPECT_EQ(e, "");
+  }
+  const std::string big = test::replace(test::replace(t, "width: 640 ", "width: 65535"),
+                                        "height: 480", "height: 65535");
+  if (ram / 2 < 65535.0 * 65535.0 * 64) {
+    EXPECT_NE(kFile.error_of(big).find("key 'sensor.width': implies 275 GB"), std::string::npos)
+        << kFile.error_of(big);
+  }
+}
+
 }  // namespace
 }  // namespace evfuse::event_frames

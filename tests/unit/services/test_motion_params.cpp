@@ -39,11 +39,18 @@ TEST(MotionParams, DeployedConfigLoads) {
 
 TEST(MotionParams, ReportPathResolvesAgainstTheFile) {
   auto r = config::load<Params>(config::Document::parse(
-      test::replace(kFile.text(), "report_path: \"\"", "report_path: ../systemd/motion.json"),
-      "motion.yaml", EVFUSE_SOURCE_DIR "/deploy/config"));
+      test::replace(kFile.text(), "report_path: \"\"", "report_path: ./motion.json"), "motion.yaml",
+      EVFUSE_SOURCE_DIR "/deploy/config"));
   ASSERT_TRUE(r.ok()) << r.error().message;
-  EXPECT_EQ(r->output.report_path.lexically_normal(),
-            std::filesystem::path(EVFUSE_SOURCE_DIR "/deploy/systemd/motion.json"));
+  EXPECT_EQ(r->output.report_path,
+            std::filesystem::path(EVFUSE_SOURCE_DIR "/deploy/config/motion.json"));
+  // A report_path with '..' overwrote a file outside the service's folders: refused.
+  const std::string line = "report_path: \"\"";
+  EXPECT_EQ(
+      kFile.error_of(test::replace(kFile.text(), line, "report_path: ../systemd/motion.json")),
+      "motion.yaml:" + std::to_string(kFile.line_of(line)) +
+          ": key 'output.report_path': expected an output path without '..' (under this "
+          "file's folder or absolute), got '../systemd/motion.json'");
 }
 
 // A report that cannot be written was lost silently at exit: refused before the start now.

@@ -1,11 +1,13 @@
 #include "evfuse/dds/participant.hpp"
 
+#include <cstdio>
 #include <set>
 #include <thread>
 
 #include <fastdds/dds/core/status/PublicationMatchedStatus.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 
+#include <fastrtps/xmlparser/XMLProfileManager.h>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 
 namespace evfuse::dds {
@@ -18,12 +20,40 @@ Status load_profiles(const std::filesystem::path& file) {
   std::lock_guard lock(mutex);
   const std::string key = std::filesystem::absolute(file).lexically_normal().string();
   if (loaded.count(key)) return {};
-  if (!std::filesystem::exists(file)) return Error{file.string() + ": DDS profile file not found"};
+  if (!std::filesystem::is_regular_file(file)) {
+    return Error{file.string() + ": DDS profile file not found (or not a regular file)"};
+  }
   if (fdds::DomainParticipantFactory::get_instance()->load_XML_profiles_file(key) !=
       ReturnCode_t::RETCODE_OK) {
     return Error{file.string() + ": Fast DDS rejected the XML profile file"};
   }
   loaded.insert(key);
+  return {};
+}
+
+Status check_participant_profile(const std::filesystem::path& file, const std::string& name) {
+  fdds::DomainParticipantQos qos;
+  if (fdds::DomainParticipantFactory::get_instance()->get_participant_qos_from_profile(name, qos) !=
+      ReturnCode_t::RETCODE_OK) {
+    return Error{file.string() + ": no participant profile '" + name + "'"};
+  }
+  return {};
+}
+
+Status check_endpoint_profiles(const std::filesystem::path& file, const ProfileNeeds& needs) {
+  namespace xml = eprosima::fastrtps::xmlparser;
+  for (const auto& w : needs.writers) {
+    eprosima::fastrtps::PublisherAttributes a;
+    if (xml::XMLProfileManager::fillPublisherAttributes(w, a, false) != xml::XMLP_ret::XML_OK) {
+      return Error{file.string() + ": no data_writer profile '" + w + "'"};
+    }
+  }
+  for (const auto& r : needs.readers) {
+    eprosima::fastrtps::SubscriberAttributes a;
+    if (xml::XMLProfileManager::fillSubscriberAttributes(r, a, false) != xml::XMLP_ret::XML_OK) {
+      return Error{file.string() + ": no data_reader profile '" + r + "'"};
+    }
+  }
   return {};
 }
 
@@ -50,12 +80,28 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
   if (p->participant_ == nullptr) {
     return Error{"cannot create DDS participant with profile '" + options.profile + "'"};
   }
+  auto owner = OwnerLock::acquire(p->guid_prefix_hex());
+  if (!owner) return owner.error();
+  p->owner_.emplace(std::move(owner.value()));
+  harden_shared_memory();
   p->publisher_ = p->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   p->subscriber_ = p->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (p->publisher_ == nullptr || p->subscriber_ == nullptr) {
     return Error{"cannot create DDS publisher/subscriber for profile '" + options.profile + "'"};
   }
   return p;
+}
+
+void harden_shared_memory() { restrict_own_shared_memory(kSharedMemoryMode); }
+
+std::string Participant::guid_prefix_hex() const {
+  std::string out;
+  char buf[3];
+  for (auto b : participant_->guid().guidPrefix.value) {
+    std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned>(b));
+    out += buf;
+  }
+  return out;
 }
 
 Participant::~Participant() {

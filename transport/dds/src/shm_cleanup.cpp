@@ -4,7 +4,12 @@
 #include <sys/file.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <set>
 #include <system_error>
 
@@ -13,6 +18,7 @@ namespace evfuse::dds {
 namespace {
 
 constexpr std::string_view kPrefix = "fast_datasharing_";
+constexpr std::string_view kOwnerPrefix = "evfuse_owner_";
 
 // Fast DDS 2.9 GUID prefix: vendor(2) host(2) pid-low-16 (2, little-endian) random(2) id(4).
 // Segment names spell it as 12 dot-separated hex bytes, then "_" and the entity id.
@@ -34,16 +40,32 @@ bool parse_prefix_bytes(const std::string& name, unsigned (&bytes)[12]) {
   return true;
 }
 
-std::set<long> live_pid_low16() {
-  std::set<long> out;
-  std::error_code ec;
-  for (const auto& e : std::filesystem::directory_iterator("/proc", ec)) {
-    const std::string n = e.path().filename().string();
-    char* end = nullptr;
-    const long pid = std::strtol(n.c_str(), &end, 10);
-    if (end != n.c_str() && *end == '\0') out.insert(pid & 0xFFFF);
+std::string prefix_hex(const unsigned (&bytes)[12]) {
+  std::string out;
+  char buf[3];
+  for (unsigned b : bytes) {
+    std::snprintf(buf, sizeof buf, "%02x", b);
+    out += buf;
   }
   return out;
+}
+
+// "evfuse_owner_<24 hex>.lock" -> the hex, else "".
+std::string owner_lock_prefix(const std::string& n) {
+  constexpr std::size_t kLen = kOwnerPrefix.size() + 24 + 5;
+  if (n.size() != kLen || n.compare(0, kOwnerPrefix.size(), kOwnerPrefix) != 0 ||
+      n.compare(n.size() - 5, 5, ".lock") != 0) {
+    return "";
+  }
+  const std::string hex = n.substr(kOwnerPrefix.size(), 24);
+  return hex.find_first_not_of("0123456789abcdef") == std::string::npos ? hex : "";
+}
+
+bool is_evfuse_or_fastdds(const std::string& n) {
+  for (std::string_view p : {"fastrtps_", "fast_datasharing_", "sem.fastrtps_", "evfuse_"}) {
+    if (n.compare(0, p.size(), p) == 0) return true;
+  }
+  return false;
 }
 
 bool lock_is_free(const std::filesystem::path& lock_file) {
@@ -68,22 +90,84 @@ bool is_transport_lock(const std::string& n) {
 
 }  // namespace
 
-long datasharing_segment_pid(const std::string& file_name) {
+std::string datasharing_segment_prefix(const std::string& file_name) {
   unsigned b[12];
-  if (!parse_prefix_bytes(file_name, b)) return -1;
-  return static_cast<long>(b[4] | (b[5] << 8));
+  if (!parse_prefix_bytes(file_name, b)) return "";
+  return prefix_hex(b);
+}
+
+Result<OwnerLock> OwnerLock::acquire(const std::string& prefix, const std::filesystem::path& dir) {
+  const auto path = dir / (std::string(kOwnerPrefix) + prefix + ".lock");
+  const auto tmp = dir / (path.filename().string() + ".new");
+  const int fd = ::open(tmp.c_str(), O_RDWR | O_CREAT | O_TRUNC | O_CLOEXEC, 0660);
+  if (fd < 0) return Error{"cannot create " + tmp.string() + ": " + std::strerror(errno)};
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0 || ::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return Error{"cannot lock " + path.string() + ": " + why};
+  }
+  return OwnerLock(fd, path);
+}
+
+OwnerLock::~OwnerLock() {
+  if (fd_ < 0) return;
+  ::unlink(path_.c_str());
+  ::close(fd_);
 }
 
 std::vector<std::string> clean_stale_datasharing_segments(const std::filesystem::path& dir) {
   std::vector<std::string> removed;
   std::error_code ec;
-  const std::set<long> live = live_pid_low16();
+  std::set<std::string> dead;
+  std::vector<std::filesystem::path> segments;
   for (const auto& e : std::filesystem::directory_iterator(dir, ec)) {
-    const long pid = datasharing_segment_pid(e.path().filename().string());
-    if (pid < 0 || live.count(pid)) continue;
-    if (std::filesystem::remove(e.path(), ec)) removed.push_back(e.path().string());
+    const std::string n = e.path().filename().string();
+    if (const std::string prefix = owner_lock_prefix(n); !prefix.empty()) {
+      if (lock_is_free(e.path())) dead.insert(prefix);
+    } else if (!datasharing_segment_prefix(n).empty()) {
+      segments.push_back(e.path());
+    }
+  }
+  for (const auto& f : segments) {
+    if (!dead.count(datasharing_segment_prefix(f.filename().string()))) continue;
+    if (std::filesystem::remove(f, ec)) removed.push_back(f.string());
+  }
+  for (const auto& prefix : dead) {
+    const auto lock = dir / (std::string(kOwnerPrefix) + prefix + ".lock");
+    if (std::filesystem::remove(lock, ec)) removed.push_back(lock.string());
   }
   return removed;
+}
+
+int restrict_own_shared_memory(mode_t mode, const std::filesystem::path& shm_dir) {
+  std::set<std::filesystem::path> files;
+  std::error_code ec;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd", ec)) {
+    const auto target = std::filesystem::read_symlink(e.path(), ec);
+    if (!ec && target.parent_path() == shm_dir) files.insert(target);
+  }
+  if (FILE* maps = std::fopen("/proc/self/maps", "re")) {
+    char line[4096];
+    while (std::fgets(line, sizeof line, maps) != nullptr) {
+      const char* slash = std::strchr(line, '/');
+      if (slash == nullptr) continue;
+      std::string path(slash);
+      if (!path.empty() && path.back() == '\n') path.pop_back();
+      if (std::filesystem::path(path).parent_path() == shm_dir) files.insert(path);
+    }
+    std::fclose(maps);
+  }
+  int changed = 0;
+  for (const auto& f : files) {
+    struct stat st {};
+    if (!is_evfuse_or_fastdds(f.filename().string()) || ::stat(f.c_str(), &st) != 0 ||
+        st.st_uid != ::geteuid() || (st.st_mode & 07777) == mode) {
+      continue;
+    }
+    if (::chmod(f.c_str(), mode) == 0) ++changed;
+  }
+  return changed;
 }
 
 std::vector<std::string> clean_zombie_shm_transport_files(const std::filesystem::path& dir) {

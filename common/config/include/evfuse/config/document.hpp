@@ -54,6 +54,10 @@ class Node {
   Nanoseconds get_seconds(std::string_view key) const;
   /// @brief Reads a path; relative paths are resolved against the YAML file's folder.
   std::filesystem::path get_path(std::string_view key) const;
+  /// @brief A file the service will write: "" = off (empty path); otherwise as get_path, but a
+  /// `..` component is refused, so an output stays under the YAML file's folder or the absolute
+  /// folder it names and never climbs out of it.
+  std::filesystem::path get_output_path(std::string_view key) const;
   /// @brief Returns the required map `key`.
   Node section(std::string_view key) const;
   /// @brief True when `key` is present (reading an optional section).

@@ -6,6 +6,7 @@
 /// Algorithm headers include this one; only the YAML readers (each library's config.hpp and
 /// common/config) include evfuse/config/document.hpp and so yaml-cpp.
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -35,6 +36,13 @@ void require_start_time(Issues& issues, const std::string& key, Timestamp start)
 /// at exit, so it is refused before the service starts (--check-config).
 void require_writable_file(Issues& issues, const std::string& key,
                            const std::filesystem::path& file);
+/// @brief This machine's physical memory in bytes (sysconf), 0 if unknown.
+std::uint64_t physical_memory_bytes();
+/// @brief Appends an issue when a setting implies more than half of this machine's physical
+/// memory: `implied_bytes` by the service's own formula, `formula` says how (for the message).
+/// Size-like keys that pass their plausible range can still prefault gigabytes at start.
+void require_memory(Issues& issues, const std::string& key, double implied_bytes,
+                    const std::string& formula);
 /// @brief Appends an issue when `value` is not one of `allowed`.
 void require_one_of(Issues& issues, const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed);

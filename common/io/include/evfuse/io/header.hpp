@@ -39,6 +39,9 @@ struct FileHeader {
   /// @brief DAT only: event type byte and record size byte.
   std::uint8_t dat_event_type = 0;
   std::uint8_t dat_event_size = 0;
+  /// @brief Fields that were present but unusable ("'% evt 9.9': unknown format ..."), for the
+  /// errors of readers that then lack a format or geometry.
+  std::vector<std::string> problems;
 
   /// @brief Value of the first field named `key` (case-insensitive), or empty.
   std::string_view field(std::string_view key) const noexcept;

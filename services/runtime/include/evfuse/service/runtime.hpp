@@ -16,6 +16,7 @@
 #include <functional>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -28,6 +29,7 @@
 #include "evfuse/service/args.hpp"
 #include "evfuse/service/exit_code.hpp"
 #include "evfuse/service/health.hpp"
+#include "evfuse/service/instance_lock.hpp"
 #include "evfuse/service/stop.hpp"
 
 namespace evfuse::service {
@@ -35,7 +37,8 @@ namespace evfuse::service {
 /// @brief The per-process runtime shared by all services.
 class Runtime {
  public:
-  /// @brief Sets up logging and the participant; cleans stale data-sharing segments first.
+  /// @brief Takes the instance lock (one process per service.name and domain), sets up logging
+  /// and the participant; cleans stale data-sharing segments first.
   static Result<std::unique_ptr<Runtime>> create(const config::ServiceSection& service,
                                                  const config::DdsSection& dds,
                                                  const ServiceArgs& args, StopSignal& stop);
@@ -71,6 +74,7 @@ class Runtime {
   config::ServiceSection service_;
   Timestamp deadline_{};
   std::shared_ptr<spdlog::logger> logger_;
+  std::optional<InstanceLock> instance_;  // outlives the participant
   std::shared_ptr<dds::Participant> participant_;
   struct HealthWriter;
   std::unique_ptr<HealthWriter> health_writer_;
@@ -81,14 +85,46 @@ class Runtime {
   std::thread housekeeping_;
 };
 
-/// @brief Loads and validates `P` from args.config (exit 2 with one line on error), honours
-/// --check-config, builds the Runtime (exit 3 on failure) and runs `body`.
+/// @brief The data_writer/data_reader profiles of every topic family the services use
+/// (deploy/dds/evfuse_profiles.xml defines them all).
+dds::ProfileNeeds endpoint_profiles();
+
+/// @brief What a start needs that loading the YAML does not show: the DDS profiles file parses and
+/// defines the participant profile and the endpoint profiles of every evfuse topic family, and
+/// the checks of `P::preflight()` when P has one (a source file readable and of a known format...).
+/// Issues carry the YAML key they come from.
+template <class P>
+config::Issues preflight(const P& params) {
+  config::Issues issues;
+  const auto& dds = params.dds;
+  if (Status s = dds::load_profiles(dds.profiles_file); !s) {
+    issues.push_back({"dds.profiles_file", s.error().message});
+  } else if (Status p = dds::check_participant_profile(dds.profiles_file, dds.participant_profile);
+             !p) {
+    issues.push_back({"dds.participant_profile", p.error().message});
+  } else if (Status e = dds::check_endpoint_profiles(dds.profiles_file, endpoint_profiles()); !e) {
+    issues.push_back({"dds.profiles_file", e.error().message});
+  }
+  if constexpr (requires { params.preflight(); }) {
+    for (auto& i : params.preflight()) issues.push_back(std::move(i));
+  }
+  return issues;
+}
+
+/// @brief Loads and validates `P` from args.config, runs preflight() (exit 2 with one
+/// "file:line: key 'k': message" line on error; --check-config stops here with "OK"), builds the
+/// Runtime (exit 3 on failure) and runs `body`.
 template <class P>
 int run(const ServiceArgs& args, StopSignal& stop,
         const std::function<int(const P&, Runtime&)>& body) {
-  auto params = config::load<P>(args.config);
+  const auto doc = config::Document::open(args.config);
+  auto params = config::load<P>(doc);
   if (!params) {
     std::cerr << params.error().message << std::endl;
+    return kExitConfig;
+  }
+  if (const auto issues = preflight(params.value()); !issues.empty()) {
+    std::cerr << doc.value().format(issues.front()) << std::endl;
     return kExitConfig;
   }
   if (args.check_config) {

@@ -68,6 +68,7 @@ class Publisher {
       return Error{"cannot create DDS writer for '" + topic_name + "' with profile '" + profile +
                    "'"};
     }
+    harden_shared_memory();  // the writer's data-sharing pool
     return Publisher(std::move(participant), w);
   }
 
