@@ -59,10 +59,23 @@ class Monitor {
       wire::HealthReport s = wire::from_msg(batch[i]);
       rt_.health().add_processed();
       rt_.health().record_latency(CommonClock::now() - s.meta.stamp);
-      if (out_.is_open()) out_ << to_json(s).dump() << '\n' << std::flush;
+      if (out_.is_open()) append(s);
       auto& e = services_[s.service];
       if (e.stale) rt_.log().info("{} is back", s.service);
       e = {std::move(s), std::chrono::steady_clock::now(), false};
+    }
+  }
+
+  // A line that could not be written (full disk, the file gone bad) is counted as an error and
+  // logged every 100 failures; the stream is reset and the next line tried again.
+  void append(const wire::HealthReport& s) {
+    out_ << to_json(s).dump() << '\n' << std::flush;
+    if (out_) return;
+    out_.clear();
+    rt_.health().add_errors(1);
+    if (write_errors_++ % 100 == 0) {
+      rt_.log().error("{}: cannot append a health line ({} lost so far)",
+                      p_.monitor.json_lines.string(), write_errors_);
     }
   }
 
@@ -83,6 +96,7 @@ class Monitor {
   service::Runtime& rt_;
   std::map<std::string, Entry> services_;
   std::ofstream out_;
+  std::uint64_t write_errors_ = 0;
 };
 
 }  // namespace

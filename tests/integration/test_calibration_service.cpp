@@ -97,7 +97,7 @@ struct ServiceSetup {
   TempDir dir;
   std::string rgb_topic = unique("rgb"), events_topic = unique("events");
   std::string triggers_topic = unique("triggers"), calib_topic = unique("extrinsic");
-  std::string name = "calibration-it-" + std::to_string(getpid()) + unique("");
+  std::string name = "calibration-it-" + std::to_string(getpid());
   std::filesystem::path calib_cfg, result = dir.path / "latest_calibration.yaml";
 
   explicit ServiceSetup(const std::map<std::string, std::string>& overrides = {}) {

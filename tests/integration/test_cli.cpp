@@ -87,6 +87,15 @@ TEST(Cli, InspectErrorsAreClear) {
   EXPECT_NE(bad.err.find("--format 'evt9'"), std::string::npos) << bad.err;
 }
 
+// A report that never reached its reader is a failed run: a full stdout exited 0 before.
+TEST(Cli, AFullStandardOutputFailsTheRun) {
+  const std::string rec = kData + "/gen3_640x480.evt2.raw";
+  if (!std::filesystem::exists(rec)) GTEST_SKIP() << "missing test data: " << rec;
+  auto p = start({"/bin/sh", "-c", kEvfuse + " inspect " + rec + " --json > /dev/full"});
+  EXPECT_EQ(p.wait(milliseconds(30000)), 1);
+  EXPECT_NE(p.err().find("evfuse: cannot write standard output"), std::string::npos) << p.err();
+}
+
 TEST(Cli, InspectCountsCorruptionWithoutFailing) {
   const auto path = kData + "/gen3_640x480.evt2.raw";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "missing test data: " << path;

@@ -174,5 +174,22 @@ TEST(ConfigErrors, TwoInstancesOfOneNameAreRefused) {
   EXPECT_EQ(third.wait(std::chrono::milliseconds(10000)), 0) << third.err();
 }
 
+// The health monitor's JSON-lines writer ignored write errors; now each lost line is an error on
+// its own health sample and logged (its own samples arrive on evfuse/health too).
+TEST(ConfigErrors, HealthLinesThatCannotBeWrittenAreCountedAndLogged) {
+  TempDir dir;
+  const std::string name = "it_full_" + std::to_string(getpid());
+  const auto file =
+      dir.write("health_monitor.yaml",
+                replace(replace(good_config(), "name: health_monitor", "name: " + name),
+                        "json_lines_path: \"\"", "json_lines_path: /dev/full"));
+  auto p = start({service_binary("health_monitor"), "--config", file.string(), "--run-for", "4"});
+  EXPECT_EQ(p.wait(std::chrono::milliseconds(15000)), 0) << p.err();
+  EXPECT_NE(p.err().find("/dev/full: cannot append a health line (1 lost so far)"),
+            std::string::npos)
+      << p.err();
+  EXPECT_NE(p.err().find("degraded: drops 0, errors "), std::string::npos) << p.err();
+}
+
 }  // namespace
 }  // namespace evfuse::it

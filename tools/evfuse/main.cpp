@@ -28,5 +28,11 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  // Output that never arrived (a full disk, a closed pipe, /dev/full) is a failed run.
+  std::cout.flush();
+  if (!std::cout) {
+    std::cerr << "evfuse: cannot write standard output\n";
+    return exit_code != 0 ? exit_code : 1;
+  }
   return exit_code;
 }
