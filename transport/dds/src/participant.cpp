@@ -95,13 +95,7 @@ Result<std::shared_ptr<Participant>> Participant::create(const ParticipantOption
 void harden_shared_memory() { restrict_own_shared_memory(kSharedMemoryMode); }
 
 std::string Participant::guid_prefix_hex() const {
-  std::string out;
-  char buf[3];
-  for (auto b : participant_->guid().guidPrefix.value) {
-    std::snprintf(buf, sizeof buf, "%02x", static_cast<unsigned>(b));
-    out += buf;
-  }
-  return out;
+  return dds::guid_prefix_hex(participant_->guid().guidPrefix.value);
 }
 
 Participant::~Participant() {

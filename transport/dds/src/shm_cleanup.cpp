@@ -22,7 +22,7 @@ constexpr std::string_view kOwnerPrefix = "evfuse_owner_";
 
 // Fast DDS 2.9 GUID prefix: vendor(2) host(2) pid-low-16 (2, little-endian) random(2) id(4).
 // Segment names spell it as 12 dot-separated hex bytes, then "_" and the entity id.
-bool parse_prefix_bytes(const std::string& name, unsigned (&bytes)[12]) {
+bool parse_prefix_bytes(const std::string& name, std::uint8_t (&bytes)[12]) {
   if (name.compare(0, kPrefix.size(), kPrefix) != 0) return false;
   std::size_t pos = kPrefix.size();
   for (int i = 0; i < 12; ++i) {
@@ -31,23 +31,13 @@ bool parse_prefix_bytes(const std::string& name, unsigned (&bytes)[12]) {
     const std::string hex = name.substr(pos, 2);
     const unsigned long v = std::strtoul(hex.c_str(), &end, 16);
     if (end != hex.c_str() + 2) return false;
-    bytes[i] = static_cast<unsigned>(v);
+    bytes[i] = static_cast<std::uint8_t>(v);
     pos += 2;
     const char sep = pos < name.size() ? name[pos] : '\0';
     if (sep != (i == 11 ? '_' : '.')) return false;
     ++pos;
   }
   return true;
-}
-
-std::string prefix_hex(const unsigned (&bytes)[12]) {
-  std::string out;
-  char buf[3];
-  for (unsigned b : bytes) {
-    std::snprintf(buf, sizeof buf, "%02x", b);
-    out += buf;
-  }
-  return out;
 }
 
 // "evfuse_owner_<24 hex>.lock" -> the hex, else "".
@@ -90,10 +80,20 @@ bool is_transport_lock(const std::string& n) {
 
 }  // namespace
 
+std::string guid_prefix_hex(const std::uint8_t (&bytes)[12]) {
+  std::string out;
+  char buf[3];
+  for (unsigned b : bytes) {
+    std::snprintf(buf, sizeof buf, "%02x", b);
+    out += buf;
+  }
+  return out;
+}
+
 std::string datasharing_segment_prefix(const std::string& file_name) {
-  unsigned b[12];
+  std::uint8_t b[12];
   if (!parse_prefix_bytes(file_name, b)) return "";
-  return prefix_hex(b);
+  return guid_prefix_hex(b);
 }
 
 Result<OwnerLock> OwnerLock::acquire(const std::string& prefix, const std::filesystem::path& dir) {

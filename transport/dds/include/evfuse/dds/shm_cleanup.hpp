@@ -11,6 +11,7 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -58,6 +59,9 @@ std::vector<std::string> clean_zombie_shm_transport_files(
 
 /// @brief Both cleanups above; call at process start-up, before creating a participant.
 std::vector<std::string> clean_stale_shared_memory(const std::filesystem::path& dir = "/dev/shm");
+
+/// @brief A GUID prefix as 24 lower-case hex digits (the spelling of owner lock names).
+std::string guid_prefix_hex(const std::uint8_t (&bytes)[12]);
 
 /// @brief The GUID prefix of a data-sharing segment name as 24 hex digits, or "" if it has none.
 std::string datasharing_segment_prefix(const std::string& file_name);
