@@ -130,7 +130,19 @@
        reader's notification mutex; a monitor must never die of a stalled producer. -->
   <data_reader profile_name="sensor_monitor_reader">
     <topic>
-      <historyQos><kind>KEEP_LAST</kind><depth>2</depth></historyQos>
+      <historyQos><kind>KEEP_LAST</kind><depth>4</depth></historyQos>
+    </topic>
+    <qos>
+      <reliability><kind>BEST_EFFORT</kind></reliability>
+      <durability><kind>VOLATILE</kind></durability>
+      <data_sharing><kind>OFF</kind></data_sharing>
+    </qos>
+  </data_reader>
+  <!-- Event packets for monitors and test observers: a copy over UDP, never data sharing (see
+       sensor_monitor_reader). -->
+  <data_reader profile_name="events_monitor_reader">
+    <topic>
+      <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
     </topic>
     <qos>
       <reliability><kind>BEST_EFFORT</kind></reliability>

@@ -56,7 +56,8 @@ class Observer {
   explicit Observer(const FaultSetup& s) {
     auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "fault-observer"});
     EXPECT_TRUE(part.ok()) << part.error().message;
-    auto p = dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_reader");
+    auto p =
+        dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_monitor_reader");
     // Frames as a copy (sensor_monitor_reader): a data-sharing reader of the SIGSTOPped
     // event_frames can be aborted by Fast DDS 2.9.1 (see deploy/dds/evfuse_profiles.xml).
     auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_monitor_reader");
@@ -128,6 +129,8 @@ TEST(StalledConsumer, ProducerSurvivesAtFullRateAndTheConsumerResumes) {
   auto ef = start({service_binary("event_frames"), "--config", s.frames_cfg.string()});
   std::this_thread::sleep_for(milliseconds(500));
   auto ed = start({service_binary("event_driver"), "--config", s.driver_cfg.string()});
+  // Up to 20 s for discovery and the first frames (a loaded CI machine), then 3 s of steady stream.
+  for (int i = 0; i < 40 && obs.frames == 0; ++i) obs.run_for(milliseconds(500));
   obs.run_for(std::chrono::seconds(3));
   ASSERT_GT(obs.frames, 0U) << "no frames before the faults: " << ef.err();
   int stalls = 0;

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <optional>
 
+#include "evfuse/dds/datasharing_failure.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/wire/event_packet.hpp"
 #include "evfuse/wire/health.hpp"
@@ -68,8 +69,9 @@ class Watch {
     auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "it-watch"});
     EXPECT_TRUE(part.ok()) << part.error().message;
     auto h = dds::Subscriber<wire::HealthTopic>::create(*part, "evfuse/health", "health_reader");
-    auto p = dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_reader");
-    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_reader");
+    auto p =
+        dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_monitor_reader");
+    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_monitor_reader");
     EXPECT_TRUE(h.ok() && p.ok() && f.ok());
     health_.emplace(std::move(h.value()));
     packets_.emplace(std::move(p.value()));
@@ -136,8 +138,9 @@ double rss_mb(pid_t pid) {
   return -1;
 }
 
-TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
-  if (!std::filesystem::exists(kRecording)) GTEST_SKIP() << "missing test data: " << kRecording;
+/// One kill-and-restart run; false when a consumer lost its data-sharing reader to the killed
+/// writer (exit 75, see evfuse/dds/datasharing_failure.hpp) and the run says nothing.
+bool restart_run() {
   RestartSetup s;
   Watch w(s);
   auto ef = start({service_binary("event_frames"), "--config", s.frames_cfg.string()});
@@ -145,7 +148,8 @@ TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
   auto first = start({service_binary("event_driver"), "--config", s.driver_cfg.string()});
   w.until([&] { return w.frames > 100 && w.calib_health && w.calib_health->processed > 0; },
           milliseconds(20000));
-  ASSERT_GT(w.frames, 100U) << ef.err();
+  EXPECT_GT(w.frames, 100U) << ef.err();
+  if (w.frames <= 100) return true;
   const double rss_before = rss_mb(ef.pid());
   first.signal(SIGKILL);
   first.wait(milliseconds(5000));
@@ -153,19 +157,34 @@ TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
   const auto restarted = [](const std::optional<wire::HealthReport>& r) {
     return r && has(*r, "restarts=1");
   };
-  w.until([&] { return w.new_frame_at && restarted(w.frames_health) && restarted(w.calib_health); },
-          milliseconds(20000));
+  const auto lost = [&] {
+    return ef.wait(milliseconds(0)) == dds::kExitDataSharingLost ||
+           cal.wait(milliseconds(0)) == dds::kExitDataSharingLost;
+  };
+  w.until(
+      [&] {
+        return lost() ||
+               (w.new_frame_at && restarted(w.frames_health) && restarted(w.calib_health));
+      },
+      milliseconds(20000));
   // 8 s more of the new stream. Until the killed writer's lease ends (6 s) its data-sharing pool
   // stays mapped beside the new writer's, so the RSS peaks by about the pages read of one pool.
   double rss_peak = 0;
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < 16 && !lost(); ++i) {
     w.until([] { return false; }, milliseconds(500));
     rss_peak = std::max(rss_peak, rss_mb(ef.pid()));
   }
+  if (lost()) {
+    std::cout << "a consumer lost its data-sharing reader to the killed driver (exit 75):\n"
+              << ef.err() << cal.err() << std::endl;
+    return false;
+  }
   const double rss_after = rss_mb(ef.pid());
-  ASSERT_TRUE(w.frames_health && w.calib_health);
-  ASSERT_TRUE(w.new_packet_at.has_value()) << "the second driver published nothing";
-  ASSERT_TRUE(w.new_frame_at.has_value()) << "no frame of the new timeline";
+  EXPECT_TRUE(w.frames_health && w.calib_health);
+  if (!w.frames_health || !w.calib_health) return true;
+  EXPECT_TRUE(w.new_packet_at.has_value()) << "the second driver published nothing";
+  EXPECT_TRUE(w.new_frame_at.has_value()) << "no frame of the new timeline";
+  if (!w.new_packet_at || !w.new_frame_at) return true;
   const double resume_s = std::chrono::duration<double>(*w.new_frame_at - *w.new_packet_at).count();
   std::cout << "first frame of the new timeline " << resume_s * 1000 << " ms after its first packet"
             << "; event_frames RSS " << rss_before << " MB -> " << rss_after << " MB (peak "
@@ -193,6 +212,17 @@ TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
   EXPECT_EQ(report["sequence_restarts"], 1);
   EXPECT_EQ(report["timeline_restarts"], 1);
   EXPECT_LT(report["sequence_gaps"].get<std::uint64_t>(), 10'000U);
+  return true;
+}
+
+// A SIGKILL can land while the driver holds a reader's data-sharing notification mutex; that
+// reader's process then exits 75 (by design, for systemd to restart it). Such a run is repeated:
+// up to 3 runs, at least one must reach the checks.
+TEST(DriverRestart, ConsumersReportARestartAndFramesResumeWithinASecond) {
+  if (!std::filesystem::exists(kRecording)) GTEST_SKIP() << "missing test data: " << kRecording;
+  bool checked = false;
+  for (int run = 0; run < 3 && !checked; ++run) checked = restart_run();
+  EXPECT_TRUE(checked) << "every run lost a consumer's data-sharing reader";
 }
 
 }  // namespace

@@ -2,11 +2,12 @@
 
 #include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -57,26 +58,45 @@ std::vector<char*> c_array(std::vector<std::string>& v) {
   return out;
 }
 
+// Runs in the forked child: only async-signal-safe calls until exec.
+[[noreturn]] void exec_child(pid_t parent, const char* out, const char* err, char* const* argv,
+                             char* const* envp) {
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (::getppid() != parent) ::_exit(127);
+  const int in_fd = ::open("/dev/null", O_RDONLY);
+  const int out_fd = ::open(out, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  const int err_fd = ::open(err, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (in_fd < 0 || out_fd < 0 || err_fd < 0 || ::dup2(in_fd, 0) < 0 || ::dup2(out_fd, 1) < 0 ||
+      ::dup2(err_fd, 2) < 0) {
+    ::_exit(127);
+  }
+  ::execve(argv[0], argv, envp);
+  const char msg[] = "Subprocess: execve failed\n";
+  (void)!::write(2, msg, sizeof msg - 1);
+  ::_exit(127);
+}
+
 }  // namespace
 
 Result<Subprocess> Subprocess::start(const std::vector<std::string>& argv,
                                      const std::map<std::string, std::string>& env) {
   if (argv.empty()) return Error{"Subprocess::start: empty argv"};
+  if (::access(argv[0].c_str(), X_OK) != 0) {
+    return Error{"cannot start " + argv[0] + ": " + std::strerror(errno)};
+  }
   Subprocess p;
   p.out_path_ = temp_path("out");
   p.err_path_ = temp_path("err");
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, p.out_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_addopen(&fa, 2, p.err_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   std::vector<std::string> args = argv;
   std::vector<std::string> envs = merged_env(env);
   auto c_args = c_array(args);
   auto c_env = c_array(envs);
-  const int rc = posix_spawn(&p.pid_, argv[0].c_str(), &fa, nullptr, c_args.data(), c_env.data());
-  posix_spawn_file_actions_destroy(&fa);
-  if (rc != 0) return Error{"cannot start " + argv[0] + ": " + std::strerror(rc)};
+  const pid_t parent = ::getpid();
+  const pid_t pid = ::fork();
+  if (pid < 0) return Error{"cannot start " + argv[0] + ": " + std::strerror(errno)};
+  if (pid == 0)
+    exec_child(parent, p.out_path_.c_str(), p.err_path_.c_str(), c_args.data(), c_env.data());
+  p.pid_ = pid;
   return p;
 }
 

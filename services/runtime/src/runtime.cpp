@@ -5,6 +5,7 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "evfuse/dds/datasharing_failure.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/shm_cleanup.hpp"
 #include "evfuse/wire/health.hpp"
@@ -59,6 +60,7 @@ Result<std::unique_ptr<Runtime>> Runtime::create(const config::ServiceSection& s
                                                  const config::DdsSection& dds_cfg,
                                                  const ServiceArgs& args, StopSignal& stop) {
   std::unique_ptr<Runtime> rt(new Runtime(stop, service, args));
+  dds::install_datasharing_failure_handler(service.name);
   auto instance = InstanceLock::acquire(dds_cfg.domain_id, service.name);
   if (!instance) return instance.error();
   rt->instance_.emplace(std::move(instance.value()));

@@ -19,6 +19,10 @@ namespace evfuse {
 class Subprocess {
  public:
   /// @brief Starts argv[0] (a path) with `argv`; `env` entries are added to the environment.
+  ///
+  /// The child gets SIGKILL when the thread that started it ends (PR_SET_PDEATHSIG), so a test
+  /// or benchmark that crashes leaves no orphaned services behind; start children from a thread
+  /// that outlives them (the main thread).
   static Result<Subprocess> start(const std::vector<std::string>& argv,
                                   const std::map<std::string, std::string>& env = {});
   Subprocess(Subprocess&& o) noexcept;
