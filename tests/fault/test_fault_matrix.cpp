@@ -237,6 +237,17 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
     EXPECT_TRUE(d.has_value() && *d <= 2.0) << fault << ": the consumer did not resume in 2 s";
   };
 
+  // Starts `svc` again in `proc` (as systemd would) and returns when its first report came.
+  const auto restart = [&](Subprocess& proc, const Service& svc,
+                           const std::vector<Seen>& reports) -> std::optional<Clock::time_point> {
+    log.run_for(milliseconds(300));  // take what the killed process sent before it died
+    proc = start({svc.binary, "--config", svc.config.string()});
+    pids.insert(static_cast<unsigned>(proc.pid()) & 0xffffu);
+    const std::size_t seen = reports.size();
+    if (!log.until([&] { return reports.size() > seen; }, std::chrono::seconds(20))) return {};
+    return reports[seen].at;
+  };
+
   for (int rep = 0; rep < repeats; ++rep) {
     for (double s : stops) {
       const std::string fault = "SIGSTOP " + std::to_string(s) + " s";
@@ -289,40 +300,28 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
     const auto t0 = Clock::now();
     c.signal(SIGKILL);
     c.wait(milliseconds(5000));
-    log.run_for(milliseconds(300));  // take what the killed consumer sent before it died
-    c = start({cons.binary, "--config", cons.config.string()});
-    pids.insert(static_cast<unsigned>(c.pid()) & 0xffffu);
-    const std::size_t seen = log.consumer.size();
-    ASSERT_TRUE(log.until([&] { return log.consumer.size() > seen; }, std::chrono::seconds(20)))
-        << "the restarted consumer never reported\n"
-        << c.err();
-    const auto ready = log.consumer[seen].at;
+    const auto ready = restart(c, cons, log.consumer);
+    ASSERT_TRUE(ready) << "the restarted consumer never reported\n" << c.err();
     check_rate("consumer SIGKILL + restart", t0, Clock::now());
-    check_resume("consumer SIGKILL + restart", ready, 0);
+    check_resume("consumer SIGKILL + restart", *ready, 0);
   }
 
   {
     const std::uint64_t before = log.consumer.back().report.processed;
     p.signal(SIGKILL);
     p.wait(milliseconds(5000));
-    p = start({prod.binary, "--config", prod.config.string()});
-    pids.insert(static_cast<unsigned>(p.pid()) & 0xffffu);
-    const std::size_t seen = log.producer.size();
-    ASSERT_TRUE(log.until([&] { return log.producer.size() > seen; }, std::chrono::seconds(20)))
-        << "the restarted producer never reported\n"
-        << p.err();
-    auto ready = log.producer[seen].at;
+    const auto producer_ready = restart(p, prod, log.producer);
+    ASSERT_TRUE(producer_ready) << "the restarted producer never reported\n" << p.err();
+    auto ready = *producer_ready;
     std::uint64_t than = before;
     log.run_for(milliseconds(1500));  // a reader left locked by the killed writer fails after 1 s
     std::cout << "  producer SIGKILL + restart";
     if (c.wait(milliseconds(0)) == dds::kExitDataSharingLost) {
       // As systemd's Restart=on-failure would (see evfuse/dds/datasharing_failure.hpp).
       std::cout << " (consumer exited 75: data-sharing reader lost, restarted)";
-      c = start({cons.binary, "--config", cons.config.string()});
-      pids.insert(static_cast<unsigned>(c.pid()) & 0xffffu);
-      const std::size_t n = log.consumer.size();
-      ASSERT_TRUE(log.until([&] { return log.consumer.size() > n; }, std::chrono::seconds(20)));
-      ready = log.consumer[n].at;
+      const auto again = restart(c, cons, log.consumer);
+      ASSERT_TRUE(again) << "the restarted consumer never reported\n" << c.err();
+      ready = *again;
       than = 0;
     }
     EXPECT_TRUE(c.running()) << "the consumer died with its producer\n" << c.err();

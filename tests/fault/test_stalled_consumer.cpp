@@ -1,9 +1,9 @@
 // Fault injection: a stalled data-sharing consumer must never crash or slow its producer.
 // event_driver replays a real recording in a loop at real time (1 ms packets = 1000 packets/s)
 // into event_frames, which is SIGSTOPped for a while and then continued, again and again. The
-// test's own reader watches the packet stream and the frames: the driver never dies, its packet
-// rate during each stop stays within 5 % of nominal, and event_frames publishes again within 2 s
-// of being continued.
+// test's own reader takes every packet from the driver's pool and follows event_frames' count of
+// published frames on evfuse/health: the driver never dies, its packet rate during each stop
+// stays within 5 % of nominal, and event_frames publishes again within 2 s of being continued.
 //
 // Short by default (one stop each of 0.3, 1 and 5 s). EVFUSE_FAULT_LONG=1: stops of 1, 5 and 30 s,
 // EVFUSE_FAULT_REPEATS times each (default 20), with a busy loop on every core beside them.
@@ -18,7 +18,7 @@
 #include "../integration/helpers.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/wire/event_packet.hpp"
-#include "evfuse/wire/image.hpp"
+#include "evfuse/wire/health.hpp"
 #include "evfuse/wire/topics.hpp"
 
 namespace evfuse::it {
@@ -31,6 +31,7 @@ const std::string kRecording = EVFUSE_SHARED_DATA_DIR "/events/gen3_640x480.evt2
 struct FaultSetup {
   TempDir dir;
   std::string events = unique("events"), frame = unique("frame");
+  std::string frames_name = "fault-frames-" + std::to_string(getpid());
   std::filesystem::path driver_cfg, frames_cfg;
   FaultSetup() {
     std::string d = read_text(kConfigDir + "/event_driver.yaml");
@@ -43,6 +44,8 @@ struct FaultSetup {
     std::string f = read_text(kConfigDir + "/event_frames.yaml");
     f = replace_once(f, "../dds/evfuse_profiles.xml", kProfiles);
     f = replace_once(f, "evfuse/events/packets", events);
+    f = replace_once(f, "name: event_frames", "name: " + frames_name);
+    f = replace_once(f, "health_rate_hz: 1.0", "health_rate_hz: 10.0");
     f = replace_once(f, "calibration_topic: evfuse/calibration/extrinsic",
                      "calibration_topic: \"\"");
     f = replace_once(f, "evfuse/events/frame", frame);
@@ -50,20 +53,20 @@ struct FaultSetup {
   }
 };
 
-/// The test's own view of both streams: arrival times of packets and frames.
+/// The test's own view: every packet (in place from the driver's pool: the driver is never
+/// stopped or killed here) and event_frames' published-frame count from its evfuse/health
+/// reports (10 Hz). Frames themselves are not read: over UDP each 6.9 MB sample competes with
+/// the load this test creates.
 class Observer {
  public:
-  explicit Observer(const FaultSetup& s) {
+  explicit Observer(const FaultSetup& s) : frames_name_(s.frames_name) {
     auto part = dds::Participant::create({0, kProfiles, "evfuse_local", "fault-observer"});
     EXPECT_TRUE(part.ok()) << part.error().message;
-    auto p =
-        dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_monitor_reader");
-    // Frames as a copy (sensor_monitor_reader): a data-sharing reader of the SIGSTOPped
-    // event_frames can be aborted by Fast DDS 2.9.1 (see deploy/dds/evfuse_profiles.xml).
-    auto f = dds::Subscriber<wire::ImageTopic>::create(*part, s.frame, "sensor_monitor_reader");
-    EXPECT_TRUE(p.ok() && f.ok());
+    auto p = dds::Subscriber<wire::EventPacketTopic>::create(*part, s.events, "events_reader");
+    auto h = dds::Subscriber<wire::HealthTopic>::create(*part, "evfuse/health", "health_reader");
+    EXPECT_TRUE(p.ok() && h.ok());
     packets_.emplace(std::move(p.value()));
-    frames_.emplace(std::move(f.value()));
+    health_.emplace(std::move(h.value()));
   }
 
   /// Polls both readers for `d`.
@@ -71,14 +74,21 @@ class Observer {
     const auto end = Clock::now() + d;
     while (Clock::now() < end) {
       packets += packets_->take(64)->size();
-      const std::size_t n = frames_->take(8)->size();
-      if (n > 0) frame_times_.push_back(Clock::now());
-      frames += n;
+      auto hb = health_->take(16);
+      for (std::size_t i = 0; i < hb->size(); ++i) {
+        const wire::HealthReport r = wire::from_msg((*hb)[i]);
+        if (r.service != frames_name_) continue;
+        const auto at = r.detail.find("frames=");
+        if (at == std::string::npos) continue;
+        const std::uint64_t n = std::stoull(r.detail.substr(at + 7));
+        if (n > frames) frame_times_.push_back(Clock::now());
+        frames = std::max(frames, n);
+      }
       std::this_thread::sleep_for(milliseconds(2));
     }
   }
 
-  /// @brief The first frame's arrival after `t`, if any.
+  /// @brief When a health report first showed more published frames after `t`, if it did.
   std::optional<Clock::time_point> first_frame_after(Clock::time_point t) const {
     const auto it = std::upper_bound(frame_times_.begin(), frame_times_.end(), t);
     if (it == frame_times_.end()) return std::nullopt;
@@ -88,8 +98,9 @@ class Observer {
   std::uint64_t packets = 0, frames = 0;
 
  private:
+  std::string frames_name_;
   std::optional<dds::Subscriber<wire::EventPacketTopic>> packets_;
-  std::optional<dds::Subscriber<wire::ImageTopic>> frames_;
+  std::optional<dds::Subscriber<wire::HealthTopic>> health_;
   std::vector<Clock::time_point> frame_times_;
 };
 
