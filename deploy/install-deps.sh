@@ -4,7 +4,7 @@ set -euo pipefail
 
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git ca-certificates ccache
-  clang clang-format clang-tidy libclang-rt-14-dev python3
+  clang clang-format clang-tidy libclang-rt-14-dev python3 python3-numpy
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools default-jre-headless
   libyaml-cpp-dev libcli11-dev libspdlog-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev

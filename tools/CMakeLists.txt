@@ -24,3 +24,7 @@ target_link_libraries(evfuse PRIVATE evfuse_sim)
 target_sources(evfuse PRIVATE evfuse/cmd_calibrate.cpp evfuse/cmd_bench_calibrate.cpp
                evfuse/calibrate_run.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_calib opencv_imgcodecs)
+
+# evfuse eval and evfuse bench eval (common/eval; plots with common/vision).
+target_sources(evfuse PRIVATE evfuse/cmd_eval.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_eval)

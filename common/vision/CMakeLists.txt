@@ -9,7 +9,8 @@ evfuse_add_common_library(evfuse_vision
   src/intrinsics.cpp
   src/undistorter.cpp
   src/bayer.cpp
-  src/frame_source.cpp)
+  src/frame_source.cpp
+  src/plot.cpp)
 target_link_libraries(evfuse_vision
   PUBLIC evfuse_core evfuse_config opencv_core
   PRIVATE opencv_imgproc opencv_video opencv_calib3d opencv_imgcodecs opencv_videoio yaml-cpp)

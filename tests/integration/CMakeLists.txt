@@ -30,6 +30,8 @@ target_link_libraries(test_motion_service PRIVATE evfuse_dds evfuse_vision openc
                       opencv_imgcodecs opencv_videoio)
 evfuse_add_integration_test(test_simulate)
 evfuse_add_integration_test(test_calibrate)
+evfuse_add_integration_test(test_eval_cli)
+target_link_libraries(test_eval_cli PRIVATE opencv_imgcodecs)
 # Two recordings replayed at a quarter of real time, two calibrations: about a minute idle.
 evfuse_add_integration_test(test_calibration_service TIMEOUT 300 evfuse-calibration
                             evfuse-rgb_capture evfuse-event_driver)

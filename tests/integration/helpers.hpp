@@ -83,6 +83,22 @@ inline Subprocess start(const std::vector<std::string>& argv,
   return std::move(p.value());
 }
 
+/// @brief What one `evfuse` command printed and its exit code (-1: still running at the timeout).
+struct Outcome {
+  int code;
+  std::string out, err;
+};
+
+/// @brief Runs `evfuse ARGS...` to the end (at most `timeout`).
+inline Outcome run_evfuse(const std::vector<std::string>& args,
+                          std::chrono::milliseconds timeout = std::chrono::milliseconds(120000)) {
+  std::vector<std::string> argv{kEvfuse};
+  argv.insert(argv.end(), args.begin(), args.end());
+  auto p = start(argv);
+  const auto code = p.wait(timeout);
+  return {code.value_or(-1), p.out(), p.err()};
+}
+
 /// @brief `s` with the first `from` replaced by `to`; a test failure when `from` is missing (the
 /// deployed config text changed).
 inline std::string replace_once(std::string s, const std::string& from, const std::string& to) {

@@ -11,17 +11,10 @@ namespace {
 
 using std::chrono::milliseconds;
 
-struct CliRun {
-  int code;
-  std::string out, err;
-};
+using CliRun = Outcome;
 
 CliRun evfuse(const std::vector<std::string>& args, int timeout_ms) {
-  std::vector<std::string> argv{kEvfuse};
-  argv.insert(argv.end(), args.begin(), args.end());
-  auto p = start(argv);
-  const auto code = p.wait(milliseconds(timeout_ms));
-  return {code.value_or(-1), p.out(), p.err()};
+  return run_evfuse(args, milliseconds(timeout_ms));
 }
 
 TEST(Calibrate, SimulateCalibrateEvaluate) {

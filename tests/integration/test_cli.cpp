@@ -10,18 +10,7 @@ namespace {
 using std::chrono::milliseconds;
 const std::string kData = EVFUSE_SHARED_DATA_DIR "/events";
 
-struct Outcome {
-  int code;
-  std::string out, err;
-};
-
-Outcome run(const std::vector<std::string>& args) {
-  std::vector<std::string> argv{kEvfuse};
-  argv.insert(argv.end(), args.begin(), args.end());
-  auto p = start(argv);
-  const auto code = p.wait(milliseconds(30000));
-  return {code.value_or(-1), p.out(), p.err()};
-}
+Outcome run(const std::vector<std::string>& args) { return run_evfuse(args, milliseconds(30000)); }
 
 struct Golden {
   std::string file, format;

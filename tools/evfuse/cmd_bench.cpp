@@ -77,6 +77,7 @@ void add_bench(CLI::App& app, int& exit_code) {
   add_bench_events(*bench, exit_code);
   add_bench_motion(*bench, exit_code);
   add_bench_calibrate(*bench, exit_code);
+  add_bench_eval(*bench, exit_code);
 }
 
 }  // namespace evfuse::cli

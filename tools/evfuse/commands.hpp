@@ -25,5 +25,11 @@ void add_bench_motion(CLI::App& bench, int& exit_code);
 void add_calibrate(CLI::App& app, int& exit_code);
 /// @brief `evfuse bench calibrate`: seconds per frame pair and per calibration.
 void add_bench_calibrate(CLI::App& bench, int& exit_code);
+/// @brief `evfuse eval`: AP / precision / recall per class and group (see cmd_eval.cpp).
+void add_eval(CLI::App& app, int& exit_code);
+/// @brief `evfuse perturb-labels`: simulated detections from ground truth (see cmd_eval.cpp).
+void add_perturb_labels(CLI::App& app, int& exit_code);
+/// @brief `evfuse bench eval`: seconds to evaluate N boxes.
+void add_bench_eval(CLI::App& bench, int& exit_code);
 
 }  // namespace evfuse::cli

@@ -22,11 +22,14 @@ int main(int argc, char** argv) {
   evfuse::cli::add_intrinsics(app, exit_code);
   evfuse::cli::add_simulate(app, exit_code);
   evfuse::cli::add_calibrate(app, exit_code);
+  evfuse::cli::add_eval(app, exit_code);
+  evfuse::cli::add_perturb_labels(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help / --version exit 0; every bad command line exits 2 (one line from CLI11).
+    return app.exit(e) == 0 ? 0 : 2;
   }
   // Output that never arrived (a full disk, a closed pipe, /dev/full) is a failed run.
   std::cout.flush();

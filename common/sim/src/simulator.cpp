@@ -349,10 +349,15 @@ class Run {
     timestamps_.emplace_back(name, t.count());
     shakes_.push_back(shake);
     const Mat3 h = rgb_.renderer().world_to_image(shake);
-    io::LabelFrame fr{i, t, name,
-                      label_objects(scene_, ts, h, p_.rgb_size, false, labels_rgb_.sensor_id)};
-    io::LabelFrame fe{i, t, name,
-                      label_objects(scene_, ts, h_ev_, p_.event_size, true, labels_eb_.sensor_id)};
+    const std::map<std::string, std::string> props{
+        {"scenario", std::string(to_string(p_.scene.illumination))}};
+    io::LabelFrame fr{
+        i,     t,   name, label_objects(scene_, ts, h, p_.rgb_size, false, labels_rgb_.sensor_id),
+        props, true};
+    io::LabelFrame fe{
+        i,     t,
+        name,  label_objects(scene_, ts, h_ev_, p_.event_size, true, labels_eb_.sensor_id),
+        props, true};
     summary_.rgb_boxes += fr.objects.size();
     summary_.eb_boxes += fe.objects.size();
     if (p_.gallery && t == gallery_t_) {

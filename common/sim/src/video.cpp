@@ -123,8 +123,8 @@ Result<SimSummary> video_to_events(const VideoParams& p, const std::filesystem::
     if (!cv::imwrite((out_dir / "rgb" / name).string(), frame, {cv::IMWRITE_PNG_COMPRESSION, 1}))
       return Error{"cannot write " + (out_dir / "rgb" / name).string()};
     stamps.emplace_back(name, ti.count());
-    labels_rgb.frames.push_back({i, ti, name, {}});
-    labels_eb.frames.push_back({i, ti, name, {}});
+    labels_rgb.frames.push_back({i, ti, name, {}, {}, true});
+    labels_eb.frames.push_back({i, ti, name, {}, {}, true});
     if (frame.channels() == 1) {
       grey = frame;
     } else {

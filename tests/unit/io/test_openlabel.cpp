@@ -18,13 +18,16 @@ LabelFile sample() {
   f.image_width = 640;
   f.image_height = 480;
   LabelObject car{
-      "3", "CAR_003", "CAR", {100.25, 50.5, 40, 20.125}, "cam", true, "PARTIALLY_OCCLUDED", 0.25};
+      "3",  "CAR_003",    "CAR", {100.25, 50.5, 40, 20.125}, "cam", true, "PARTIALLY_OCCLUDED",
+      0.25, std::nullopt, {}};
   LabelObject ped{
-      "7", "PEDESTRIAN_007", "PEDESTRIAN", {10, 11, 3.5, 4}, "cam", false, "NOT_OCCLUDED", 0};
-  f.frames.push_back({0, Microseconds{20000}, "000000.png", {car, ped}});
+      "7",  "PEDESTRIAN_007",   "PEDESTRIAN", {10, 11, 3.5, 4}, "cam", false, "NOT_OCCLUDED", 0,
+      0.75, {{"source", "rgb"}}};
+  f.frames.push_back(
+      {0, Microseconds{20000}, "000000.png", {car, ped}, {{"scenario", "day"}}, true});
   car.box.x_center += 1.0 / 3.0;
-  f.frames.push_back({1, Microseconds{60000}, "000001.png", {car}});
-  f.frames.push_back({2, Microseconds{100000}, "000002.png", {}});
+  f.frames.push_back({1, Microseconds{60000}, "000001.png", {car}, {}, true});
+  f.frames.push_back({2, Microseconds{100000}, "000002.png", {}, {}, true});
   return f;
 }
 
@@ -112,6 +115,105 @@ TEST(OpenLabel, FileRoundTripAndMissingFile) {
   const auto missing = read_openlabel(path);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.error().message.find("cannot read"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace evfuse::io
+
+namespace evfuse::io {
+namespace {
+
+const std::filesystem::path kLenient = EVFUSE_SOURCE_DIR "/tests/unit/io/data/openlabel";
+
+LabelFile read_lenient(const std::string& name) {
+  auto f = read_openlabel(kLenient / name, ReadOptions{true});
+  EXPECT_TRUE(f.ok()) << (f.ok() ? "" : f.error().message);
+  return f.ok() ? f.value() : LabelFile{};
+}
+
+TEST(OpenLabelLenient, ObjectsDeclaredOnlyInsideFrames) {
+  EXPECT_FALSE(read_openlabel(kLenient / "no_top_level_objects.json").ok());
+  const LabelFile f = read_lenient("no_top_level_objects.json");
+  ASSERT_EQ(f.frames.size(), 1u);
+  ASSERT_EQ(f.frames[0].objects.size(), 1u);
+  EXPECT_EQ(f.frames[0].objects[0].type, "CAR");
+  EXPECT_EQ(f.frames[0].objects[0].box, (LabelBox{100.5, 50.5, 20.0, 10.0}));
+  EXPECT_EQ(f.frames[0].t, Microseconds{40000});
+}
+
+TEST(OpenLabelLenient, FramesWithoutFrameProperties) {
+  const auto strict = read_openlabel(kLenient / "no_frame_properties.json");
+  ASSERT_FALSE(strict.ok());
+  EXPECT_NE(strict.error().message.find("frames.3.frame_properties: required key missing"),
+            std::string::npos)
+      << strict.error().message;
+  const LabelFile f = read_lenient("no_frame_properties.json");
+  ASSERT_EQ(f.frames.size(), 1u);
+  EXPECT_EQ(f.frames[0].index, 3);
+  EXPECT_FALSE(f.frames[0].timed);
+  EXPECT_EQ(f.frames[0].objects.at(0).type, "BUS");
+}
+
+TEST(OpenLabelLenient, TimestampOnly) {
+  const LabelFile f = read_lenient("timestamp_only.json");
+  EXPECT_TRUE(f.frames.at(0).timed);
+  EXPECT_EQ(f.frames.at(0).t, Microseconds{1250000});
+  EXPECT_TRUE(read_openlabel(kLenient / "timestamp_only.json").ok());  // strict accepts it too
+}
+
+TEST(OpenLabelLenient, ExtraAttributesAndPropertiesKeptAsText) {
+  const LabelFile f = read_lenient("extra_attributes.json");
+  const LabelFrame& fr = f.frames.at(0);
+  EXPECT_EQ(fr.properties.at("scenario"), "night-lit");
+  EXPECT_EQ(fr.properties.at("flow"), "vertical");
+  EXPECT_EQ(fr.properties.at("weather"), "{\"rain\":false}");
+  const LabelObject& o = fr.objects.at(0);
+  EXPECT_EQ(o.score, 0.625);  // from "confidence"
+  EXPECT_TRUE(o.moving);
+  EXPECT_EQ(o.occlusion, "NOT_OCCLUDED");
+  EXPECT_EQ(o.attributes.at("source"), "EF");
+  EXPECT_EQ(o.attributes.at("track_id"), "17");
+  EXPECT_EQ(o.attributes.at("truncated"), "false");
+  EXPECT_EQ(o.attributes.at("color_rgb"), "[255,0,0]");
+  EXPECT_EQ(o.attributes.count("confidence"), 0u);
+}
+
+TEST(OpenLabelLenient, IntegerValuesAndASingleBoxWithAnotherName) {
+  EXPECT_FALSE(read_openlabel(kLenient / "integer_val.json").ok());  // no "full_bbox"
+  const LabelFile f = read_lenient("integer_val.json");
+  const LabelFrame& fr = f.frames.at(0);
+  EXPECT_EQ(fr.index, 7);
+  EXPECT_EQ(fr.t, Microseconds{2000000});
+  EXPECT_EQ(fr.objects.at(0).box, (LabelBox{100, 200, 50, 60}));
+  EXPECT_EQ(fr.objects.at(0).score, 1.0);
+}
+
+TEST(OpenLabelLenient, BadObjectsAreSkippedWithTheirPath) {
+  EXPECT_FALSE(read_openlabel(kLenient / "bad_objects.json").ok());
+  const LabelFile f = read_lenient("bad_objects.json");
+  ASSERT_EQ(f.frames.at(0).objects.size(), 1u);
+  EXPECT_EQ(f.frames[0].objects[0].uid, "ok");
+  ASSERT_EQ(f.skipped.size(), 2u);
+  EXPECT_NE(f.skipped[0].find("frames.0.objects.neg.object_data.bbox[0].val: width and height"),
+            std::string::npos)
+      << f.skipped[0];
+  EXPECT_NE(f.skipped[1].find("frames.0.objects.nan.object_data.bbox.attributes.num.score"),
+            std::string::npos)
+      << f.skipped[1];
+}
+
+TEST(OpenLabel, ScoresAttributesAndPropertiesRoundTrip) {
+  LabelFile f;
+  LabelObject o;
+  o.uid = "9";
+  o.type = "VAN";
+  o.box = {1, 2, 3, 4};
+  o.score = 0.125;
+  o.attributes = {{"source", "STLF"}};
+  f.frames.push_back({4, Microseconds{80000}, "", {o}, {{"scenario", "night-dark"}}, true});
+  auto back = parse_openlabel(to_openlabel_json(f));
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(back.value(), f);
 }
 
 }  // namespace
