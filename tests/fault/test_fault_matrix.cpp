@@ -213,8 +213,9 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
   std::cout << GetParam().label << ": producer " << nominal << " /s before the faults, RSS "
             << rss_p << " / " << rss_c << " MB" << std::endl;
   ASSERT_GT(nominal, 0);
+  // Returns when the producer was back at its rate (`from`, or after a killed reader's lease).
   const auto check_rate = [&](const std::string& fault, Clock::time_point from,
-                              Clock::time_point to) {
+                              Clock::time_point to, bool reader_killed = false) {
     // At least 1.5 s (6 producer reports at 4 Hz) so the rate never rests on one interval.
     if (to - from < milliseconds(1500)) {
       log.run_for(from + milliseconds(1500) - to);
@@ -225,7 +226,24 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
     const double r = rate_between(a, b);
     std::cout << "  " << fault << ": producer " << r << " /s";
     EXPECT_TRUE(p.running()) << fault << ": the producer died\n" << p.err();
+    const bool write_faults = a != nullptr && b != nullptr && b->report.drops > a->report.drops;
+    if (reader_killed && write_faults && std::abs(r - nominal) > 0.05 * nominal) {
+      // Fast DDS 2.9.1: a reader SIGKILLed inside its notification section leaves that mutex
+      // locked; each write to it waits 1 s and fails (the producer counts drops) until the dead
+      // reader's lease (6 s) unmatches it (seen in 1 of 9 runs of the event_frames pair here).
+      // After the lease the producer must be back at its rate.
+      std::cout << " (writes timed out on the killed reader's mutex, drops +"
+                << b->report.drops - a->report.drops << "; after its lease:";
+      log.run_for(from + std::chrono::seconds(7) - Clock::now());
+      const auto t = Clock::now();
+      log.run_for(std::chrono::seconds(2));
+      const double after = rate_between(last_before(log.producer, t), &log.producer.back());
+      std::cout << " " << after << " /s)";
+      EXPECT_NEAR(after, nominal, 0.05 * nominal) << fault << ": producer rate after the lease";
+      return t;
+    }
     EXPECT_NEAR(r, nominal, 0.05 * nominal) << fault << ": producer rate\n" << p.err();
+    return from;
   };
   const auto check_resume = [&](const std::string& fault, Clock::time_point from,
                                 std::uint64_t than) {
@@ -302,8 +320,8 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
     c.wait(milliseconds(5000));
     const auto ready = restart(c, cons, log.consumer);
     ASSERT_TRUE(ready) << "the restarted consumer never reported\n" << c.err();
-    check_rate("consumer SIGKILL + restart", t0, Clock::now());
-    check_resume("consumer SIGKILL + restart", *ready, 0);
+    const auto back = check_rate("consumer SIGKILL + restart", t0, Clock::now(), true);
+    check_resume("consumer SIGKILL + restart", std::max(*ready, back), 0);
   }
 
   {
