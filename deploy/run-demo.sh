@@ -13,6 +13,7 @@
 #   evfuse-calibration calibrates from the traffic -> evfuse/calibration/extrinsic (+ a YAML that
 #   evfuse calibrate --eval scores against the ground truth), evfuse-event_frames warps its
 #   frames into the RGB image with the published transform;
+# then evfuse eval of simulated detections (evfuse perturb-labels) against the scene's labels,
 # then the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events; motion).
 # Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
 set -euo pipefail
@@ -95,6 +96,10 @@ calibration_stage() {
     --eval "$sim/calibration_gt.yaml" --json)"
   echo "event_frames (aligned) report: $(tr -d ' \n' < "$OUT/event_frames_aligned_report.json")"
   grep -E "\] calibration +(running|degraded)" "$OUT/health_monitor.log" | tail -n 1 || true
+  echo "== evaluation: simulated detections (evfuse perturb-labels) against the scene's labels"
+  "$BUILD_DIR/tools/evfuse" perturb-labels --in "$sim/labels_rgb.json" --out "$OUT/pred_sim.json"
+  "$BUILD_DIR/tools/evfuse" eval --gt "$sim/labels_rgb.json" --pred "SIM=$OUT/pred_sim.json" \
+    --by scenario --plots "$OUT/eval_plots" | sed -n '1,12p'
 }
 
 pids=()
