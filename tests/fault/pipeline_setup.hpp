@@ -1,7 +1,7 @@
 #pragma once
 /// @file
 /// @brief Configs of every pipeline service for the fault tests, on topics and names of the
-/// test process, and a process's resident set.
+/// test process.
 
 #include <unistd.h>
 
@@ -93,14 +93,5 @@ struct MatrixSetup {
                  name);
   }
 };
-
-/// @brief Resident set of a process, MB (-1 when it is gone).
-inline double rss_mb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  for (std::string line; std::getline(in, line);) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1;
-}
 
 }  // namespace evfuse::it

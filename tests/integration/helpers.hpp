@@ -108,6 +108,15 @@ inline std::string replace_once(std::string s, const std::string& from, const st
   return s;
 }
 
+/// @brief Resident set of a process, MB (-1 when it is gone).
+inline double rss_mb(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
+  }
+  return -1;
+}
+
 /// @brief Reads a text file of the repository.
 inline std::string read_text(const std::filesystem::path& p) {
   std::ifstream in(p);

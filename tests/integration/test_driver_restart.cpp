@@ -128,16 +128,6 @@ bool has(const wire::HealthReport& r, const std::string& what) {
   return r.detail.find(what) != std::string::npos;
 }
 
-/// Resident set of a process, MB.
-double rss_mb(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/status");
-  std::string line;
-  while (std::getline(in, line)) {
-    if (line.rfind("VmRSS:", 0) == 0) return std::stod(line.substr(6)) / 1024.0;
-  }
-  return -1;
-}
-
 /// One kill-and-restart run; false when a consumer lost its data-sharing reader to the killed
 /// writer (exit 75, see evfuse/dds/datasharing_failure.hpp) and the run says nothing.
 bool restart_run() {
