@@ -27,6 +27,8 @@ output:
   triggers_topic: evfuse/events/triggers
   wait_for_subscribers_s: 5.0   # s to wait for an events subscriber before replay starts
   match_settle_s: 0.5           # s after the first match, so the reader also matches the writer
+  recreate_writer_after_s: 0.5  # s of failed packet loans (pool lost to aborted writes, Fast DDS
+                                # 2.9.1) before the events writer is replaced; 0 = never, max 60
                                 # (volatile topics: what is sent before that is not delivered)
 time_guard:                     # keeps sensor time ordered; corrupt time words cause jumps
   clamp_back_s: 0.001           # s, backward steps up to this are clamped (sensors step back a bit)

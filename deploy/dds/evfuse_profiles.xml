@@ -150,14 +150,14 @@
       <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- events/packets: zero-copy; a reader that keeps up gets every packet from the shared pool; KEEP_LAST so a stalled reader never stalls the driver (64 packets = 64 ms at 1 ms packets). BEST_EFFORT: with data sharing, Fast DDS 2.9.1 sends a reliable writer's periodic heartbeat to each reader through its notification mutex, and a stalled (SIGSTOPped) reader then makes that event thread throw and abort the driver. No reliable writer here uses data sharing. -->
+  <!-- events/packets: zero-copy; a reader that keeps up gets every packet from the shared pool; KEEP_LAST so a stalled reader never stalls the driver (64 packets = 64 ms at 1 ms packets). BEST_EFFORT: with data sharing, Fast DDS 2.9.1 sends a reliable writer's periodic heartbeat to each reader through its notification mutex, and a stalled (SIGSTOPped) reader then makes that event thread throw and abort the driver. No reliable writer here uses data sharing. extra_samples 8: Fast DDS 2.9.1 loses pool slots to some of the writes a stalled reader aborts; the headroom absorbs a few, then event_driver replaces the writer (output.recreate_writer_after_s). -->
   <data_writer profile_name="events_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>64</depth></historyQos>
       <resourceLimitsQos>
         <max_samples>64</max_samples>
         <allocated_samples>64</allocated_samples>
-        <extra_samples>2</extra_samples>
+        <extra_samples>8</extra_samples>
       </resourceLimitsQos>
     </topic>
     <qos>

@@ -1,6 +1,9 @@
 #include "application.hpp"
 
+#include <optional>
 #include <thread>
+
+#include <fmt/format.h>
 
 #include "evfuse/core/replay_clock.hpp"
 #include "evfuse/dds/publisher.hpp"
@@ -54,6 +57,7 @@ class Driver {
       }
       more = r.value();
       report_errors();
+      report_detail();
       step();
     }
     if (!rt_.stop_requested()) packetizer_.flush([this](const events::Slice& s) { send(s); });
@@ -99,6 +103,42 @@ class Driver {
     }
   }
 
+  /// Loans fail when the writer's pool has no free slot; logged at most once a second.
+  void report_loan_failure() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_loan_log_ < std::chrono::seconds(1)) return;
+    last_loan_log_ = now;
+    rt_.log().warn("writer pool exhausted: {} packet loans failed so far (counted as drops)",
+                   events_pub_.loan_failures());
+  }
+
+  /// Loans failing for `recreate_writer_after`: the pool is lost (Fast DDS 2.9.1 loses slots to
+  /// aborted writes), so a new writer with a fresh pool takes over.
+  void recover_writer() {
+    const auto now = std::chrono::steady_clock::now();
+    if (!failing_since_) failing_since_ = now;
+    const Nanoseconds after = p_.output.recreate_writer_after;
+    if (after.count() == 0 || now - *failing_since_ < after) return;
+    failing_since_.reset();
+    if (!events_pub_.recreate()) {
+      rt_.log().error("events writer pool lost and a new writer could not be created");
+      return;
+    }
+    rt_.log().warn(
+        "events writer pool lost for {:.2f} s ({} aborted writes): writer replaced ({} times)",
+        std::chrono::duration<double>(after).count(), events_pub_.write_faults(),
+        events_pub_.recreations());
+  }
+
+  void report_detail() {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_detail_ < std::chrono::milliseconds(100)) return;
+    last_detail_ = now;
+    rt_.health().set_detail(fmt::format(
+        "packets={} loan_failures={} write_faults={} writer_recreations={}", packet_seq_,
+        events_pub_.loan_failures(), events_pub_.write_faults(), events_pub_.recreations()));
+  }
+
   void report_errors() {
     const std::uint64_t e = source_->errors();
     if (e > errors_seen_) {
@@ -138,8 +178,11 @@ class Driver {
     auto loan = events_pub_.loan();
     if (!loan) {
       drop(s);
+      report_loan_failure();
+      recover_writer();
       return;
     }
+    failing_since_.reset();
     const Timestamp now = CommonClock::now();
     wire::to_msg(s, source_->geometry(),
                  {clock_.stamp(s.t_begin, now), packet_seq_, p_.source.sensor_id},
@@ -184,7 +227,9 @@ class Driver {
   std::uint64_t packet_seq_ = 0, trigger_seq_ = 0, trigger_count_ = 0;
   std::uint64_t published_events_ = 0, dropped_total_ = 0, errors_seen_ = 0;
   std::uint64_t guard_dropped_seen_ = 0, write_faults_seen_ = 0;
+  std::optional<std::chrono::steady_clock::time_point> failing_since_;
   std::uint32_t dropped_since_last_ = 0;
+  std::chrono::steady_clock::time_point last_loan_log_{}, last_detail_{};
 };
 
 int start(const Params& p, service::Runtime& rt) {

@@ -34,6 +34,7 @@ OutputParams output_from_yaml(const config::Node& n) {
   o.triggers_topic = n.get<std::string>("triggers_topic");
   o.wait_for_subscribers = n.get_seconds("wait_for_subscribers_s");
   o.match_settle = n.get_seconds("match_settle_s");
+  o.recreate_writer_after = n.get_seconds("recreate_writer_after_s");
   return o;
 }
 
@@ -85,6 +86,8 @@ config::Issues Params::validate() const {
                         3600);
   config::require_range(issues, "output.match_settle_s",
                         std::chrono::duration<double>(output.match_settle).count(), 0, 10);
+  config::require_range(issues, "output.recreate_writer_after_s",
+                        std::chrono::duration<double>(output.recreate_writer_after).count(), 0, 60);
   if (output.events_topic.empty()) issues.push_back({"output.events_topic", "expected a topic"});
   if (output.triggers_topic.empty()) {
     issues.push_back({"output.triggers_topic", "expected a topic"});

@@ -33,9 +33,11 @@ struct OutputParams {
   std::size_t max_events = 0;      ///< per packet, <= 65536
   std::string events_topic;
   std::string triggers_topic;
-  Nanoseconds wait_for_subscribers{};  ///< before replay starts (`wait_for_subscribers_s`)
-  Nanoseconds match_settle{};          ///< after the first match, for the reader to match back
-                                       ///< (`match_settle_s`)
+  Nanoseconds wait_for_subscribers{};   ///< before replay starts (`wait_for_subscribers_s`)
+  Nanoseconds match_settle{};           ///< after the first match, for the reader to match back
+                                        ///< (`match_settle_s`)
+  Nanoseconds recreate_writer_after{};  ///< of failed loans before the events writer is replaced
+                                        ///< (`recreate_writer_after_s`; 0 = never)
 };
 
 /// @brief The whole file.

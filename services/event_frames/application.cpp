@@ -1,5 +1,7 @@
 #include "application.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include "evfuse/dds/publisher.hpp"
@@ -99,6 +101,16 @@ class Frames {
     }
     ++accepted_;
     rt_.health().add_processed(decoded_.size());
+    // Before processing: frames published during this packet already carry the new value.
+    if (s.step == wire::SequenceStep::kFirst || s.step == wire::SequenceStep::kRestart ||
+        builder_.restarts_at(info->t_begin)) {
+      clean_since_ = info->t_begin;
+      gap_ = Microseconds(-1);
+    } else if (s.step != wire::SequenceStep::kNext) {
+      gap_ = info->t_begin - last_t_end_;
+      clean_since_ = std::max(clean_since_, info->t_begin);
+    }
+    last_t_end_ = info->t_end;
     const std::uint64_t restarts = builder_.counts().timeline_restarts;
     builder_.process(info->meta.stamp, info->t_begin, info->t_end, decoded_,
                      [this](const BuiltFrame& f) { publish(f); });
@@ -108,14 +120,21 @@ class Frames {
                      info->t_begin.count());
     }
     // The detail is read once per health period: refresh it every 64 packets (64 ms at 1 ms
-    // packets) and at once on a gap or restart, not on every packet.
-    if (accepted_ % 64 == 1 || s.step == wire::SequenceStep::kGap ||
-        s.step == wire::SequenceStep::kRestart || restarted) {
-      rt_.health().set_detail(
-          fmt::format("packets={} gaps={} missing={} restarts={} timeline_restarts={} frames={}",
-                      accepted_, sequence_.gaps(), sequence_.missing(), sequence_.restarts(),
-                      builder_.counts().timeline_restarts, published_));
-    }
+    // packets), on every frame and at once on a gap or restart.
+    if (accepted_ % 64 == 1 || s.step != wire::SequenceStep::kNext || restarted) refresh_detail();
+  }
+
+  /// `frame_t_us`/`frame_sum`: the newest frame's sensor time and checksum; `clean_since_us`:
+  /// sensor time of the first packet after the latest input gap, `gap_us` that gap's length
+  /// (-1: a new stream or timeline). When the gap is longer than the filters' and the window's
+  /// memory, later frames equal a fresh builder's run from that packet.
+  void refresh_detail() {
+    rt_.health().set_detail(
+        fmt::format("packets={} gaps={} missing={} restarts={} timeline_restarts={} frames={} "
+                    "frame_t_us={} frame_sum={:016x} clean_since_us={} gap_us={}",
+                    accepted_, sequence_.gaps(), sequence_.missing(), sequence_.restarts(),
+                    builder_.counts().timeline_restarts, published_, last_frame_t_.count(),
+                    last_sum_, clean_since_.count(), gap_.count()));
   }
 
   void publish(const BuiltFrame& f) {
@@ -125,8 +144,12 @@ class Frames {
       return;
     }
     wire::to_msg(f.image, {{f.stamp, published_, p_.output.sensor_id}, f.t, 0}, **loan);
+    const std::uint64_t sum = wire::checksum_of(**loan);
     if (frames_pub_.publish(std::move(*loan))) {
       ++published_;
+      last_frame_t_ = f.t;
+      last_sum_ = sum;
+      refresh_detail();
       rt_.health().record_latency(CommonClock::now() - f.stamp);
     }
   }
@@ -179,7 +202,8 @@ class Frames {
   FrameBuilder builder_;
   wire::SequenceTracker sequence_;
   std::vector<Event> decoded_;
-  std::uint64_t accepted_ = 0, malformed_ = 0, published_ = 0;
+  std::uint64_t accepted_ = 0, malformed_ = 0, published_ = 0, last_sum_ = 0;
+  Microseconds clean_since_{0}, last_frame_t_{0}, gap_{-1}, last_t_end_{0};
 };
 
 int start(const Params& p, service::Runtime& rt) {

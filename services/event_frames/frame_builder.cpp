@@ -22,7 +22,7 @@ FrameBuilder::FrameBuilder(const Params& p)
 
 void FrameBuilder::process(Timestamp stamp, Microseconds t_begin, Microseconds t_end,
                            std::span<const Event> events, const Sink& sink) {
-  if (newest_t_ && t_begin + Microseconds(1'000'000) < *newest_t_) {
+  if (restarts_at(t_begin)) {
     chain_.reset();
     accumulator_.reset();
     map_.reset();

@@ -55,6 +55,10 @@ class FrameBuilder {
   /// accumulator and the clock mapping, so frames resume with the new timeline.
   void process(Timestamp stamp, Microseconds t_begin, Microseconds t_end,
                std::span<const Event> events, const Sink& sink);
+  /// @brief Whether a packet starting at `t_begin` would restart the timeline (see process()).
+  bool restarts_at(Microseconds t_begin) const {
+    return newest_t_ && t_begin + Microseconds(1'000'000) < *newest_t_;
+  }
   /// @brief Asks for a frame at an RGB image's stamp (ignored before the first packet).
   void request(Timestamp rgb_stamp);
   /// @brief Replaces the alignment transform; an error (nothing changed) when it is not valid

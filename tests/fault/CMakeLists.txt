@@ -1,7 +1,8 @@
 # Fault injection over real processes (tests/fault/): short by default; EVFUSE_FAULT_LONG=1 for
 # the long campaign (see each test's header).
 evfuse_add_test(test_stalled_consumer SOURCES test_stalled_consumer.cpp
-                LIBS evfuse_core evfuse_dds evfuse_wire nlohmann_json::nlohmann_json
+                LIBS evfuse_core evfuse_dds evfuse_wire evfuse_event_frames_core
+                     nlohmann_json::nlohmann_json
                 LABELS integration TIMEOUT 3600)
 add_dependencies(test_stalled_consumer evfuse-event_driver evfuse-event_frames)
 evfuse_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp

@@ -322,7 +322,7 @@ Result<LabelFile> parse_openlabel(const std::string& text, const std::string& or
   Json root;
   try {
     root = Json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {
     return Error{origin + ": not valid JSON: " + e.what()};
   }
   try {

@@ -23,10 +23,11 @@ std::size_t to_msg(const DetectionList& list, msg::DetectionList& out) {
 }
 
 std::optional<DetectionList> from_msg(const msg::DetectionList& m) {
-  if (m.count() > EVFUSE_MAX_DETECTIONS) return std::nullopt;
+  const std::uint32_t count = m.count();  // read once (see event_packet.cpp)
+  if (count > EVFUSE_MAX_DETECTIONS) return std::nullopt;
   DetectionList list{from_msg(m.header()), m.source(), {}};
-  list.detections.reserve(m.count());
-  for (std::uint32_t i = 0; i < m.count(); ++i) {
+  list.detections.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i) {
     const msg::Detection& d = m.detections()[i];
     list.detections.push_back({{d.x(), d.y(), d.width(), d.height()}, d.score(), d.class_id()});
   }
@@ -57,10 +58,11 @@ std::size_t to_msg(const FusedObjectList& list, msg::FusedObjectList& out) {
 }
 
 std::optional<FusedObjectList> from_msg(const msg::FusedObjectList& m) {
-  if (m.count() > EVFUSE_MAX_OBJECTS) return std::nullopt;
+  const std::uint32_t count = m.count();  // read once (see event_packet.cpp)
+  if (count > EVFUSE_MAX_OBJECTS) return std::nullopt;
   FusedObjectList list{from_msg(m.header()), {}};
-  list.objects.reserve(m.count());
-  for (std::uint32_t i = 0; i < m.count(); ++i) {
+  list.objects.reserve(count);
+  for (std::uint32_t i = 0; i < count; ++i) {
     const msg::FusedObject& o = m.objects()[i];
     list.objects.push_back({o.track_id(),
                             o.class_id(),

@@ -25,25 +25,25 @@ void to_msg(const events::Slice& slice, SensorSize geometry, const Meta& meta,
 }
 
 std::optional<PacketInfo> from_msg(const msg::EventPacket& packet, std::vector<Event>& out) {
+  // Every field is read once: a data-sharing writer may reuse the sample while it is copied (the
+  // reader then discards the copy), so a second read of `count` could exceed the first.
+  const std::uint32_t count = packet.count();
   const auto fits = [](std::uint32_t v) { return v > 0 && v <= 65535; };
-  if (packet.count() > EVFUSE_EVENT_PACKET_CAPACITY || !fits(packet.width()) ||
-      !fits(packet.height())) {
-    return std::nullopt;
-  }
+  const std::uint32_t width = packet.width(), height = packet.height();
+  if (count > EVFUSE_EVENT_PACKET_CAPACITY || !fits(width) || !fits(height)) return std::nullopt;
   const auto& src = packet.events();
   const std::size_t base = out.size();
-  out.resize(base + packet.count());
-  for (std::uint32_t i = 0; i < packet.count(); ++i) {
+  out.resize(base + count);
+  for (std::uint32_t i = 0; i < count; ++i) {
     const msg::CdEvent& e = src[i];
     out[base + i] = Event{Microseconds(e.t_us()), e.x(), e.y(),
                           e.polarity() != 0 ? Polarity::kOn : Polarity::kOff};
   }
-  return PacketInfo{
-      from_msg(packet.header()),
-      Microseconds(packet.t_begin_us()),
-      Microseconds(packet.t_end_us()),
-      {static_cast<std::uint16_t>(packet.width()), static_cast<std::uint16_t>(packet.height())},
-      packet.dropped()};
+  return PacketInfo{from_msg(packet.header()),
+                    Microseconds(packet.t_begin_us()),
+                    Microseconds(packet.t_end_us()),
+                    {static_cast<std::uint16_t>(width), static_cast<std::uint16_t>(height)},
+                    packet.dropped()};
 }
 
 std::size_t to_msg(std::span<const TriggerEvent> edges, const Meta& meta, msg::TriggerPacket& out) {
@@ -59,8 +59,9 @@ std::size_t to_msg(std::span<const TriggerEvent> edges, const Meta& meta, msg::T
 }
 
 std::optional<Meta> from_msg(const msg::TriggerPacket& packet, std::vector<TriggerEvent>& out) {
-  if (packet.count() > EVFUSE_TRIGGER_PACKET_CAPACITY) return std::nullopt;
-  for (std::uint32_t i = 0; i < packet.count(); ++i) {
+  const std::uint32_t count = packet.count();  // read once, as for event packets
+  if (count > EVFUSE_TRIGGER_PACKET_CAPACITY) return std::nullopt;
+  for (std::uint32_t i = 0; i < count; ++i) {
     const auto& e = packet.edges()[i];
     out.push_back({Microseconds(e.t_us()), e.channel(), e.value()});
   }

@@ -35,6 +35,28 @@ std::uint32_t to_wire(Encoding e) {
   }
 }
 
+/// The layout fields, each read once: a data-sharing writer may reuse the sample while it is read,
+/// so the values checked must be the values used.
+struct Layout {
+  std::uint32_t encoding, width, height, step, data_size;
+};
+
+Layout layout_of(const msg::Image& image) {
+  return {image.encoding(), image.width(), image.height(), image.step(), image.data_size()};
+}
+
+ImageCheck check(const Layout& l) {
+  const auto e = known_encoding(l.encoding);
+  if (!e) return ImageCheck::kBadEncoding;
+  if (l.width == 0 || l.height == 0) return ImageCheck::kMalformed;
+  const std::uint64_t row = std::uint64_t{l.width} * static_cast<std::uint64_t>(channels(*e));
+  const std::uint64_t needed = std::uint64_t{l.step} * (l.height - 1) + row;
+  if (l.step < row || l.data_size > EVFUSE_IMAGE_MAX_BYTES || l.data_size < needed) {
+    return ImageCheck::kMalformed;
+  }
+  return ImageCheck::kOk;
+}
+
 }  // namespace
 
 int channels(Encoding e) { return e == Encoding::kBgr8 ? 3 : 1; }
@@ -52,18 +74,7 @@ const char* describe(ImageCheck c) {
   }
 }
 
-ImageCheck check(const msg::Image& image) {
-  const auto e = known_encoding(image.encoding());
-  if (!e) return ImageCheck::kBadEncoding;
-  if (image.width() == 0 || image.height() == 0) return ImageCheck::kMalformed;
-  const std::uint64_t row = std::uint64_t{image.width()} * static_cast<std::uint64_t>(channels(*e));
-  const std::uint64_t needed = std::uint64_t{image.step()} * (image.height() - 1) + row;
-  if (image.step() < row || image.data_size() > EVFUSE_IMAGE_MAX_BYTES ||
-      image.data_size() < needed) {
-    return ImageCheck::kMalformed;
-  }
-  return ImageCheck::kOk;
-}
+ImageCheck check(const msg::Image& image) { return check(layout_of(image)); }
 
 Encoding encoding_of(const msg::Image& image) {
   return known_encoding(image.encoding()).value_or(Encoding::kMono8);
@@ -74,11 +85,12 @@ ImageMeta meta_of(const msg::Image& image) {
 }
 
 ImageCheck view(const msg::Image& image, cv::Mat& out) {
-  const ImageCheck c = check(image);
+  const Layout l = layout_of(image);
+  const ImageCheck c = check(l);
   if (c != ImageCheck::kOk) return c;
-  const int type = channels(encoding_of(image)) == 3 ? CV_8UC3 : CV_8UC1;
-  out = cv::Mat(static_cast<int>(image.height()), static_cast<int>(image.width()), type,
-                const_cast<std::uint8_t*>(image.data().data()), image.step());
+  const int type = channels(*known_encoding(l.encoding)) == 3 ? CV_8UC3 : CV_8UC1;
+  out = cv::Mat(static_cast<int>(l.height), static_cast<int>(l.width), type,
+                const_cast<std::uint8_t*>(image.data().data()), l.step);
   return c;
 }
 
@@ -99,6 +111,7 @@ ImageCheck gray_from_msg(const msg::Image& image, cv::Size expected, cv::Mat& gr
   cv::Mat v;
   const ImageCheck c = view(image, v);
   if (c != ImageCheck::kOk) return c;
+  if (v.size() != expected) return ImageCheck::kBadSize;  // rewritten since the size was read
   if (v.channels() == 3) {
     cv::cvtColor(v, gray, cv::COLOR_BGR2GRAY);
   } else {
@@ -106,6 +119,8 @@ ImageCheck gray_from_msg(const msg::Image& image, cv::Size expected, cv::Mat& gr
   }
   return c;
 }
+
+std::uint64_t checksum_of(const msg::Image& image) { return image.checksum(); }
 
 void to_msg(const cv::Mat& image, const ImageMeta& meta, msg::Image& out) {
   const int ch = image.channels();

@@ -63,6 +63,9 @@ std::string first_error(const std::string& text) {
 TEST(OpenLabel, RejectsInvalidDocumentsWithThePath) {
   auto j = nlohmann::json::parse(to_openlabel_json(sample()));
   EXPECT_NE(first_error("{").find("not valid JSON"), std::string::npos);
+  // Found by fuzz_openlabel: a number too large for a double throws out_of_range, not parse_error.
+  EXPECT_NE(first_error("1E400").find("f.json: not valid JSON"), std::string::npos);
+  EXPECT_NE(first_error("{\"a\": -3E99999}").find("number overflow"), std::string::npos);
   EXPECT_NE(first_error("{}").find("f.json.openlabel: required key missing"), std::string::npos);
 
   auto bad = j;

@@ -27,6 +27,10 @@ TEST(EventDriverParams, DeployedConfigLoads) {
   auto p = config::load<Params>(kFile.path());
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_EQ(p->output.wait_for_subscribers, std::chrono::seconds(5));
+  EXPECT_EQ(p->output.recreate_writer_after, std::chrono::milliseconds(500));
+  const std::string rw = "recreate_writer_after_s: 0.5";
+  EXPECT_EQ(kFile.error_of(test::replace(kFile.text(), rw, "recreate_writer_after_s: 61")),
+            at(rw) + "'output.recreate_writer_after_s': expected a value in [0, 60], got 61");
   EXPECT_EQ(p->source.start_at.time_since_epoch().count(), 0);
 }
 

@@ -109,6 +109,8 @@ TEST(FrameBuilder, ASensorTimelineRestartGivesTheFramesOfAFreshStart) {
               [](const BuiltFrame&) {});
   }
   EXPECT_EQ(b.counts().timeline_restarts, 0U);
+  EXPECT_FALSE(b.restarts_at(Microseconds(6'000'000)));  // within 1 s of the newest packet
+  EXPECT_TRUE(b.restarts_at(Microseconds(5'999'999)));
   const std::uint64_t restart_origin = kOrigin + 10'000'000'000ULL;
   const Output after = run(*p, ev, b, restart_origin);
   EXPECT_EQ(b.counts().timeline_restarts, 1U);

@@ -1,6 +1,7 @@
 // Publisher/Subscriber wrappers in one process: loans, validation, profiles, late joiners.
 #include <unistd.h>
 
+#include <optional>
 #include <thread>
 
 #include <gtest/gtest.h>
@@ -93,6 +94,46 @@ TEST(PubSub, DiscardedLoansAreNotPublished) {
   }
   EXPECT_FALSE(sub->wait(std::chrono::milliseconds(200)));
   EXPECT_EQ(pub->loan_failures(), 0u);
+}
+
+// A writer whose pool is lost (Fast DDS 2.9.1 loses slots to aborted writes) is replaced by a
+// new one on the same topic; the reader matches it and the stream goes on, samples intact.
+TEST(PubSub, ARecreatedWriterCarriesTheStreamOn) {
+  auto part = make_participant();
+  ASSERT_TRUE(part);
+  const auto topic = unique_topic("recreate");
+  auto sub = Subscriber<msg::ImagePubSubType>::create(part, topic, "sensor_reader");
+  auto pub = Publisher<msg::ImagePubSubType>::create(part, topic, "sensor_writer");
+  ASSERT_TRUE(sub.ok() && pub.ok());
+  ASSERT_TRUE(wait_matched(*sub, *pub));
+  const auto send_and_take = [&](std::uint64_t seq) -> std::optional<std::uint64_t> {
+    auto loan = pub->loan();
+    if (!loan) return std::nullopt;
+    (*loan)->header().seq(seq);
+    (*loan)->data_size(2);
+    (*loan)->data()[1] = static_cast<std::uint8_t>(seq + 7);
+    if (!pub->publish(std::move(*loan)) || !sub->wait(std::chrono::seconds(2))) return std::nullopt;
+    auto batch = sub->take();
+    if (batch->size() != 1 || (*batch)[0].data()[1] != seq + 7 || !batch->still_valid(0)) {
+      return std::nullopt;
+    }
+    return (*batch)[0].header().seq();
+  };
+  EXPECT_EQ(send_and_take(1), std::optional<std::uint64_t>(1));
+  std::vector<Publisher<msg::ImagePubSubType>::Loan> held;  // exhaust the pool
+  for (int i = 0; i < 20; ++i) {
+    auto l = pub->loan();
+    if (!l) break;
+    held.push_back(std::move(*l));
+  }
+  EXPECT_EQ(held.size(), 6u);  // max_samples 4 + extra_samples 2
+  EXPECT_EQ(pub->loan_failures(), 1u);
+  held.clear();
+  ASSERT_TRUE(pub->recreate());
+  EXPECT_EQ(pub->recreations(), 1u);
+  ASSERT_TRUE(wait_matched(*sub, *pub));
+  EXPECT_EQ(send_and_take(2), std::optional<std::uint64_t>(2));
+  EXPECT_EQ(sub->matched(), 1);  // the old writer is gone
 }
 
 TEST(PubSub, CalibrationReachesLateJoiners) {

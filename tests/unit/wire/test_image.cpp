@@ -147,6 +147,7 @@ TEST(ImageWrite, MaskKeepsStampIdsAndChecksum) {
   EXPECT_EQ(out->step(), 53U);
   EXPECT_EQ(out->data_size(), 53U * 37U);
   EXPECT_EQ(out->checksum(), checksum64({out->data().data(), out->data_size()}));
+  EXPECT_EQ(wire::checksum_of(*out), out->checksum());
   cv::Mat back;
   ASSERT_EQ(gray_from_msg(*out, mask.size(), back), ImageCheck::kOk);
   EXPECT_EQ(cv::countNonZero(back != mask), 0);

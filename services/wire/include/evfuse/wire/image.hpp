@@ -43,6 +43,8 @@ ImageCheck check(const msg::Image& image);
 Encoding encoding_of(const msg::Image& image);
 /// @brief Header, sensor time and source frame id.
 ImageMeta meta_of(const msg::Image& image);
+/// @brief The checksum64 the writer stored over the pixels (0 when it computed none).
+std::uint64_t checksum_of(const msg::Image& image);
 
 /// @brief A matrix over the sample's pixels (no copy: valid while the sample is), CV_8UC3 for
 /// BGR8 and CV_8UC1 otherwise; `out` is untouched unless kOk.

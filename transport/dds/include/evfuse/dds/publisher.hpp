@@ -69,7 +69,7 @@ class Publisher {
                    "'"};
     }
     harden_shared_memory();  // the writer's data-sharing pool
-    return Publisher(std::move(participant), w);
+    return Publisher(std::move(participant), w, *topic, qos);
   }
 
   Publisher(Publisher&&) noexcept = default;
@@ -85,6 +85,24 @@ class Publisher {
       return std::nullopt;
     }
     return Loan(state_->writer, static_cast<Msg*>(sample));
+  }
+
+  /// @brief Replaces the DataWriter by a new one with the same topic and QoS (a fresh pool); the
+  /// old one is drained (see drain()) and deleted. Fast DDS 2.9.1 loses a pool slot with some of
+  /// the writes it aborts (write_faults()); once the losses eat the pool, no loan succeeds again
+  /// and only a new writer brings the stream back. Call it with no Loan of this publisher alive.
+  /// False (the old writer kept) if the new writer cannot be created.
+  bool recreate() {
+    namespace fdds = eprosima::fastdds::dds;
+    fdds::DataWriter* fresh =
+        state_->participant->publisher()->create_datawriter(state_->topic, state_->qos);
+    if (fresh == nullptr) return false;
+    harden_shared_memory();
+    fdds::DataWriter* old = state_->writer;
+    state_->writer = fresh;
+    State::retire(*state_->participant, old);
+    state_->recreations.fetch_add(1, std::memory_order_relaxed);
+    return true;
   }
 
   /// @brief Publishes a loaned sample; the loan is consumed whether or not the write succeeds.
@@ -127,25 +145,37 @@ class Publisher {
   }
 
   std::uint64_t loan_failures() const { return state_->loan_failures.load(); }
+  /// @brief Times recreate() replaced the writer.
+  std::uint64_t recreations() const { return state_->recreations.load(); }
   std::uint64_t write_failures() const { return state_->write_failures.load(); }
   /// @brief Writes that Fast DDS aborted with an exception (a stalled data-sharing reader).
   std::uint64_t write_faults() const { return state_->write_faults.load(); }
 
  private:
   struct State {
-    State(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* e)
-        : participant(std::move(p)), writer(e) {}
+    State(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* e,
+          eprosima::fastdds::dds::Topic* t, const eprosima::fastdds::dds::DataWriterQos& q)
+        : participant(std::move(p)), writer(e), topic(t), qos(q) {}
     State(const State&) = delete;
     State& operator=(const State&) = delete;
     std::shared_ptr<Participant> participant;
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
+    eprosima::fastdds::dds::Topic* topic = nullptr;
+    eprosima::fastdds::dds::DataWriterQos qos;
+    std::atomic<std::uint64_t> recreations{0};
     std::atomic<std::uint64_t> loan_failures{0};
     std::atomic<std::uint64_t> write_failures{0};
     std::atomic<std::uint64_t> write_faults{0};
     ~State() {
-      if (writer == nullptr) return;
-      drain(writer);
-      participant->publisher()->delete_datawriter(writer);
+      if (writer != nullptr) retire(*participant, writer);
+    }
+    static void retire(Participant& p, eprosima::fastdds::dds::DataWriter* w) {
+      try {
+        drain(w);
+        p.publisher()->delete_datawriter(w);
+      } catch (const std::exception&) {
+        // A stalled reader's lock timed out while the writer said goodbye: it is gone anyway.
+      }
     }
   };
 
@@ -154,8 +184,9 @@ class Publisher {
     state_->write_faults.fetch_add(1, std::memory_order_relaxed);
   }
 
-  Publisher(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* w)
-      : state_(std::make_unique<State>(std::move(p), w)) {}
+  Publisher(std::shared_ptr<Participant> p, eprosima::fastdds::dds::DataWriter* w,
+            eprosima::fastdds::dds::Topic* t, const eprosima::fastdds::dds::DataWriterQos& q)
+      : state_(std::make_unique<State>(std::move(p), w, t, q)) {}
 
   std::unique_ptr<State> state_;
 };
