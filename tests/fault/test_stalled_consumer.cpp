@@ -285,20 +285,12 @@ Rebuilt observe_recovery(Observer& obs, const event_frames::Params& params,
   return out;
 }
 
-/// On a slow stop: the driver's counters, the end of its log and (long runs, gdb present) every
-/// thread's stack, written beside the build as fault-diag-<pid>-<n>.txt.
-void diagnose(const Subprocess& driver, const Observer& obs, int n) {
+/// On a slow stop: the driver's counters and the end of its log. (No debugger: attaching one
+/// freezes the driver, and a frozen writer inside this test's notification section aborts it.)
+void diagnose(const Subprocess& driver, const Observer& obs) {
   const std::string log = driver.err();
   std::cout << "  driver health detail: " << obs.driver_detail << "\n  driver log tail:\n"
             << log.substr(log.size() > 1500 ? log.size() - 1500 : 0) << std::endl;
-  if (std::getenv("EVFUSE_FAULT_LONG") == nullptr || !std::filesystem::exists("/usr/bin/gdb"))
-    return;
-  const std::string out =
-      "fault-diag-" + std::to_string(getpid()) + "-" + std::to_string(n) + ".txt";
-  const std::string cmd = "gdb -p " + std::to_string(driver.pid()) +
-                          " -batch -ex 'thread apply all bt' >" + out + " 2>&1";
-  std::cout << "  stacks: " << std::filesystem::absolute(out).string() << " (rc "
-            << std::system(cmd.c_str()) << ")" << std::endl;
 }
 
 TEST(StalledConsumer, ProducerSurvivesAtFullRateAndTheConsumerResumes) {
@@ -323,7 +315,7 @@ TEST(StalledConsumer, ProducerSurvivesAtFullRateAndTheConsumerResumes) {
   obs.run_for(std::chrono::seconds(3));
   ASSERT_GT(obs.frames, 0U) << "no frames before the faults: " << ef.err();
   const bool strict = std::getenv("EVFUSE_FAULT_STRICT") != nullptr;
-  int stalls = 0, slow = 0, blocked = 0, rebuilt = 0;
+  int stalls = 0, blocked = 0, rebuilt = 0;
   for (int r = 0; r < repeats; ++r) {
     for (double stop_s : stops) {
       const auto stop =
@@ -346,7 +338,7 @@ TEST(StalledConsumer, ProducerSurvivesAtFullRateAndTheConsumerResumes) {
                                   " s"
                             : std::string("did NOT resume within 2 s"))
                 << std::endl;
-      if (rate < 950.0) diagnose(ed, obs, ++slow);
+      if (rate < 950.0) diagnose(ed, obs);
       ASSERT_TRUE(ed.running()) << "event_driver died: " << ed.err();
       ASSERT_TRUE(ef.running()) << "event_frames died: " << ef.err();
       std::cout << "  frames after recovery: " << rb.equal << " rebuilt equal (" << rb.from_gap
