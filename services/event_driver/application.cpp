@@ -1,6 +1,5 @@
 #include "application.hpp"
 
-#include <optional>
 #include <thread>
 
 #include <fmt/format.h>
@@ -35,6 +34,7 @@ class Driver {
         clock_(p.source.speed),
         packetizer_({p.output.packet_duration, p.output.max_events}),
         guard_(p.time_guard) {
+    events_pub_.recreate_after(p.output.recreate_writer_after);
     if (p.anti_flicker) {
       auto af = *p.anti_flicker;
       af.sensor = source_->geometry();
@@ -112,22 +112,20 @@ class Driver {
                    events_pub_.loan_failures());
   }
 
-  /// Loans failing for `recreate_writer_after`: the pool is lost (Fast DDS 2.9.1 loses slots to
-  /// aborted writes), so a new writer with a fresh pool takes over.
-  void recover_writer() {
-    const auto now = std::chrono::steady_clock::now();
-    if (!failing_since_) failing_since_ = now;
-    const Nanoseconds after = p_.output.recreate_writer_after;
-    if (after.count() == 0 || now - *failing_since_ < after) return;
-    failing_since_.reset();
-    if (!events_pub_.recreate()) {
+  /// The events writer replaced after `recreate_writer_after` of failed loans (Fast DDS 2.9.1
+  /// loses pool slots to aborted writes; see dds::Publisher::recreate_after()).
+  void report_recreation() {
+    if (const std::uint64_t n = events_pub_.recreate_failures(); n > recreate_failures_seen_) {
       rt_.log().error("events writer pool lost and a new writer could not be created");
-      return;
+      recreate_failures_seen_ = n;
     }
-    rt_.log().warn(
-        "events writer pool lost for {:.2f} s ({} aborted writes): writer replaced ({} times)",
-        std::chrono::duration<double>(after).count(), events_pub_.write_faults(),
-        events_pub_.recreations());
+    if (const std::uint64_t n = events_pub_.recreations(); n > recreations_seen_) {
+      rt_.log().warn(
+          "events writer pool lost for {:.2f} s ({} aborted writes): writer replaced ({} times)",
+          std::chrono::duration<double>(p_.output.recreate_writer_after).count(),
+          events_pub_.write_faults(), n);
+      recreations_seen_ = n;
+    }
   }
 
   void report_detail() {
@@ -179,10 +177,9 @@ class Driver {
     if (!loan) {
       drop(s);
       report_loan_failure();
-      recover_writer();
+      report_recreation();
       return;
     }
-    failing_since_.reset();
     const Timestamp now = CommonClock::now();
     wire::to_msg(s, source_->geometry(),
                  {clock_.stamp(s.t_begin, now), packet_seq_, p_.source.sensor_id},
@@ -227,7 +224,7 @@ class Driver {
   std::uint64_t packet_seq_ = 0, trigger_seq_ = 0, trigger_count_ = 0;
   std::uint64_t published_events_ = 0, dropped_total_ = 0, errors_seen_ = 0;
   std::uint64_t guard_dropped_seen_ = 0, write_faults_seen_ = 0;
-  std::optional<std::chrono::steady_clock::time_point> failing_since_;
+  std::uint64_t recreations_seen_ = 0, recreate_failures_seen_ = 0;
   std::uint32_t dropped_since_last_ = 0;
   std::chrono::steady_clock::time_point last_loan_log_{}, last_detail_{};
 };

@@ -96,9 +96,9 @@ class Observer {
         if (r.service == driver_name_) driver_detail = r.detail;
         if (r.service != frames_name_) continue;
         add_report(r.detail);
-        const auto at = r.detail.find("frames=");
-        if (at == std::string::npos) continue;
-        const std::uint64_t n = std::stoull(r.detail.substr(at + 7));
+        const auto published = field(r.detail, "frames");
+        if (!published) continue;
+        const std::uint64_t n = std::stoull(*published);
         if (n > frames) frame_times_.push_back(Clock::now());
         frames = std::max(frames, n);
       }
@@ -167,10 +167,11 @@ class Observer {
     }
   }
 
+  /// The value of ` key=` (or `key=` at the start) in a health detail.
   static std::optional<std::string> field(const std::string& detail, const std::string& key) {
-    const auto at = detail.find(key + "=");
+    const auto at = detail.rfind(key + "=", 0) == 0 ? 0 : detail.find(" " + key + "=");
     if (at == std::string::npos) return std::nullopt;
-    const auto from = at + key.size() + 1;
+    const auto from = detail.find('=', at) + 1;
     return detail.substr(from, detail.find(' ', from) - from);
   }
 

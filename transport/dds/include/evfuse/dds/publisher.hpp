@@ -3,6 +3,7 @@
 /// @brief Typed DataWriter with zero-copy loans. QoS comes from an XML data_writer profile.
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <exception>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
 
+#include "evfuse/core/time.hpp"
 #include "evfuse/dds/participant.hpp"
 
 namespace evfuse::dds {
@@ -77,15 +79,22 @@ class Publisher {
   ~Publisher() = default;
 
   /// @brief Borrows a sample from the writer's pool (no initialisation); nullopt when the pool is
-  /// exhausted or the type is not plain (counted in loan_failures()).
+  /// exhausted or the type is not plain (counted in loan_failures()). With recreate_after() set,
+  /// a failed loan after that long of failed loans replaces the writer (recreate()) first.
   std::optional<Loan> loan() {
     void* sample = nullptr;
     if (state_->writer->loan_sample(sample) != ReturnCode_t::RETCODE_OK) {
       state_->loan_failures.fetch_add(1, std::memory_order_relaxed);
+      recreate_if_lost();
       return std::nullopt;
     }
+    state_->failing_since.reset();
     return Loan(state_->writer, static_cast<Msg*>(sample));
   }
+
+  /// @brief Loans failing for `after` (0 = never, the default) mean the pool is lost: the next
+  /// failed loan calls recreate(). Only for publishers whose loans never outlive the next loan().
+  void recreate_after(Nanoseconds after) { state_->recreate_after = after; }
 
   /// @brief Replaces the DataWriter by a new one with the same topic and QoS (a fresh pool); the
   /// old one is drained (see drain()) and deleted. Fast DDS 2.9.1 loses a pool slot with some of
@@ -145,8 +154,9 @@ class Publisher {
   }
 
   std::uint64_t loan_failures() const { return state_->loan_failures.load(); }
-  /// @brief Times recreate() replaced the writer.
+  /// @brief Times recreate() replaced the writer, and times a new writer could not be created.
   std::uint64_t recreations() const { return state_->recreations.load(); }
+  std::uint64_t recreate_failures() const { return state_->recreate_failures.load(); }
   std::uint64_t write_failures() const { return state_->write_failures.load(); }
   /// @brief Writes that Fast DDS aborted with an exception (a stalled data-sharing reader).
   std::uint64_t write_faults() const { return state_->write_faults.load(); }
@@ -162,7 +172,9 @@ class Publisher {
     eprosima::fastdds::dds::DataWriter* writer = nullptr;
     eprosima::fastdds::dds::Topic* topic = nullptr;
     eprosima::fastdds::dds::DataWriterQos qos;
-    std::atomic<std::uint64_t> recreations{0};
+    std::atomic<std::uint64_t> recreations{0}, recreate_failures{0};
+    Nanoseconds recreate_after{0};
+    std::optional<std::chrono::steady_clock::time_point> failing_since;
     std::atomic<std::uint64_t> loan_failures{0};
     std::atomic<std::uint64_t> write_failures{0};
     std::atomic<std::uint64_t> write_faults{0};
@@ -178,6 +190,15 @@ class Publisher {
       }
     }
   };
+
+  void recreate_if_lost() {
+    if (state_->recreate_after.count() == 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (!state_->failing_since) state_->failing_since = now;
+    if (now - *state_->failing_since < state_->recreate_after) return;
+    state_->failing_since.reset();
+    if (!recreate()) state_->recreate_failures.fetch_add(1, std::memory_order_relaxed);
+  }
 
   void count_fault() {
     state_->write_failures.fetch_add(1, std::memory_order_relaxed);
