@@ -56,7 +56,7 @@ endif()
 
 set(EVFUSE_CONFIG_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse)
 set(EVFUSE_DOC_DIR ${CMAKE_INSTALL_FULL_DOCDIR})
-install(DIRECTORY deploy/config deploy/dds DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/evfuse)
+install(DIRECTORY deploy/config deploy/dds deploy/models DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/evfuse)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 file(GLOB unit_templates ${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd/*.service.in)
 foreach(tmpl IN LISTS unit_templates)

@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # @brief Installs every Debian 12 package that evfuse's build, tests and demo need. Idempotent.
+# With --train also what training the demo detectors needs (tools/train_detector.py: python3-torch,
+# python3-opencv; tests never train).
 set -euo pipefail
 
 PACKAGES=(
@@ -10,7 +12,14 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev
   libopencv-dev libeigen3-dev libzstd-dev opencv-doc libnanoflann-dev
   libaravis-dev aravis-tools-cli libusb-1.0-0-dev
+  python3-onnx
 )
+if [ "${1:-}" = "--train" ]; then
+  PACKAGES+=(python3-torch python3-opencv)
+elif [ -n "${1:-}" ]; then
+  echo "install-deps: unknown option '$1' (expected nothing or --train)" >&2
+  exit 2
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

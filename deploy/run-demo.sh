@@ -13,7 +13,9 @@
 #   evfuse-calibration calibrates from the traffic -> evfuse/calibration/extrinsic (+ a YAML that
 #   evfuse calibrate --eval scores against the ground truth), evfuse-event_frames warps its
 #   frames into the RGB image with the published transform;
-# then evfuse eval of simulated detections (evfuse perturb-labels) against the scene's labels,
+#   evfuse-detector@rgb (shipped rgb model) and @eb (shipped eb model, on the aligned event frames)
+#   detect objects over DDS -> evfuse/detections/{rgb,eb};
+# then evfuse detect + evfuse eval of the rgb model on the scene against its labels (AP50),
 # then the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events; motion).
 # Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
 set -euo pipefail
@@ -54,7 +56,7 @@ config motion -e "s|width: 1920 |width: $VIDEO_W |" -e "s|height: 1200|height: $
 calibration_stage() {
   local sim=$OUT/sim result=$OUT/calibration_result.yaml
   echo "== calibration: simulating a day scene with a known transform (evfuse simulate)"
-  "$BUILD_DIR/tools/evfuse" simulate --out "$sim" --seconds 4.5 --rgb-size 960x600 --rgb-fps 25 \
+  "$BUILD_DIR/tools/evfuse" simulate --out "$sim" --seconds 4.5 --seed 1001 --rgb-size 960x600 --rgb-fps 25 \
     --quiet
   local start_at
   start_at=$(python3 -c 'import time; print(f"{time.time() + 8:.3f}")')
@@ -72,9 +74,18 @@ calibration_stage() {
   config_as event_frames event_frames_aligned -e "s|name: event_frames|name: event_frames_aligned|" \
     -e "/^alignment:/,/^output:/{s|  enabled: false|  enabled: true|;s|rgb_width: 1920|rgb_width: 960|;s|rgb_height: 1200|rgb_height: 600|}" \
     -e "s|report_path: \"\"|report_path: \"$OUT/event_frames_aligned_report.json\"|"
+  local instance
+  for instance in rgb eb; do
+    config "detector_$instance" -e "s|model: ../models/|model: $ROOT/deploy/models/|" \
+      -e "s|report_path: \"\"|report_path: \"$OUT/detector_${instance}_report.json\"|"
+  done
   rm -f "$result"
   "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames_aligned.yaml" 2> "$OUT/event_frames_aligned.log" &
   pids+=($!)
+  for instance in rgb eb; do
+    "$BIN/detector/evfuse-detector" -c "$OUT/detector_$instance.yaml" 2> "$OUT/detector_$instance.log" &
+    pids+=($!)
+  done
   "$BIN/calibration/evfuse-calibration" -c "$OUT/calibration.yaml" 2> "$OUT/calibration.log" &
   pids+=($!)
   "$BIN/rgb_capture/evfuse-rgb_capture" -c "$OUT/rgb_capture_sim.yaml" 2> "$OUT/rgb_capture_sim.log" &
@@ -96,9 +107,14 @@ calibration_stage() {
     --eval "$sim/calibration_gt.yaml" --json)"
   echo "event_frames (aligned) report: $(tr -d ' \n' < "$OUT/event_frames_aligned_report.json")"
   grep -E "\] calibration +(running|degraded)" "$OUT/health_monitor.log" | tail -n 1 || true
-  echo "== evaluation: simulated detections (evfuse perturb-labels) against the scene's labels"
-  "$BUILD_DIR/tools/evfuse" perturb-labels --in "$sim/labels_rgb.json" --out "$OUT/pred_sim.json"
-  "$BUILD_DIR/tools/evfuse" eval --gt "$sim/labels_rgb.json" --pred "SIM=$OUT/pred_sim.json" \
+  for instance in rgb eb; do
+    echo "detector_$instance report: $(tr -d ' \n' < "$OUT/detector_${instance}_report.json")"
+  done
+  grep -E "\] detector_(rgb|eb) " "$OUT/health_monitor.log" | tail -n 2 || true
+  echo "== detection: evfuse detect (the services' code path) on the scene's RGB frames, evfuse eval"
+  "$BUILD_DIR/tools/evfuse" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
+    --out "$OUT/detections_rgb.json" --draw "$OUT/detections_rgb" --quiet --json
+  "$BUILD_DIR/tools/evfuse" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb.json" \
     --by scenario --plots "$OUT/eval_plots" | sed -n '1,12p'
 }
 

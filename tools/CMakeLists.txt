@@ -28,3 +28,33 @@ target_link_libraries(evfuse PRIVATE evfuse_calib opencv_imgcodecs)
 # evfuse eval and evfuse bench eval (common/eval; plots with common/vision).
 target_sources(evfuse PRIVATE evfuse/cmd_eval.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_eval)
+
+# evfuse frames: the event_frames service's frames offline (its testable core).
+target_sources(evfuse PRIVATE evfuse/cmd_frames.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_event_frames_core)
+
+# evfuse detect and evfuse bench detect: the detector service's core (common/detect). The bench's
+# YOLOv7-tiny-shaped graph (random weights) is generated when /usr/bin/python3 has onnx + numpy.
+target_sources(evfuse PRIVATE evfuse/cmd_detect.cpp evfuse/cmd_bench_detect.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_detector_core)
+set(EVFUSE_BENCH_GRAPH ${CMAKE_CURRENT_BINARY_DIR}/bench_models/yolov7_tiny_shaped.onnx)
+execute_process(COMMAND /usr/bin/python3 -c "import onnx, numpy" RESULT_VARIABLE onnx_check
+                OUTPUT_QUIET ERROR_QUIET)
+if(onnx_check EQUAL 0)
+  add_custom_command(
+    OUTPUT ${EVFUSE_BENCH_GRAPH}
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/bench_models
+    COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/make_bench_graph.py ${EVFUSE_BENCH_GRAPH}
+            --layout yolov7_tiny --size 640 640 --classes 80
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/make_bench_graph.py
+    COMMENT "YOLOv7-tiny-shaped ONNX graph for evfuse bench detect")
+  add_custom_target(evfuse_bench_graph ALL DEPENDS ${EVFUSE_BENCH_GRAPH})
+  add_dependencies(evfuse evfuse_bench_graph)
+  target_compile_definitions(evfuse PRIVATE EVFUSE_BENCH_GRAPH="${EVFUSE_BENCH_GRAPH}"
+                             EVFUSE_BENCH_GRAPH_SKIPPED="")
+else()
+  target_compile_definitions(evfuse PRIVATE EVFUSE_BENCH_GRAPH=""
+    EVFUSE_BENCH_GRAPH_SKIPPED="skipped: /usr/bin/python3 has no onnx/numpy at configure time")
+endif()
+target_compile_definitions(evfuse PRIVATE
+  EVFUSE_SOURCE_MODELS_DIR="${EVFUSE_SOURCE_ROOT}/deploy/models")

@@ -199,7 +199,7 @@
       <data_sharing><kind>AUTOMATIC</kind></data_sharing>
     </qos>
   </data_reader>
-  <!-- detections/{rgb,eb,ef}: reliable, recent history only; no data sharing (see events_writer). -->
+  <!-- detections/{rgb,eb,ef}: reliable, recent history only; no data sharing (see events_writer: DetectionList is plain, so AUTOMATIC would share it, and a stopped consumer would abort the detector). -->
   <data_writer profile_name="detections_writer">
     <topic>
       <historyQos><kind>KEEP_LAST</kind><depth>8</depth></historyQos>
@@ -207,7 +207,7 @@
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
     <historyMemoryPolicy>PREALLOCATED_WITH_REALLOC</historyMemoryPolicy>
   </data_writer>
@@ -218,7 +218,7 @@
     <qos>
       <reliability><kind>RELIABLE</kind></reliability>
       <durability><kind>VOLATILE</kind></durability>
-      <data_sharing><kind>AUTOMATIC</kind></data_sharing>
+      <data_sharing><kind>OFF</kind></data_sharing>
     </qos>
   </data_reader>
   <!-- fusion/objects: reliable; UDP (no data sharing, see events_writer), the network for consumers on other hosts. -->

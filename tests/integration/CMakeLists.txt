@@ -40,3 +40,18 @@ target_link_libraries(test_calibration_service PRIVATE evfuse_dds yaml-cpp)
 evfuse_add_integration_test(test_driver_restart TIMEOUT 180 evfuse-event_driver
                             evfuse-event_frames evfuse-calibration)
 target_link_libraries(test_driver_restart PRIVATE evfuse_dds evfuse_wire)
+# evfuse detect / bench detect with ONNX graphs generated at test time (tools/make_bench_graph.py).
+evfuse_add_integration_test(test_detect_cli TIMEOUT 300)
+target_link_libraries(test_detect_cli PRIVATE evfuse_io opencv_imgcodecs opencv_imgproc
+                      opencv_videoio)
+# evfuse-detector fed by evfuse-rgb_capture replaying a simulated recording at 25 fps.
+if(TARGET evfuse-detector AND TARGET evfuse-rgb_capture)
+  evfuse_add_integration_test(test_detector_service TIMEOUT 400 evfuse-detector
+                              evfuse-rgb_capture)
+  target_link_libraries(test_detector_service PRIVATE evfuse_dds evfuse_wire evfuse_io
+                        evfuse_detect opencv_imgcodecs)
+endif()
+# The shipped demo models on a held-out simulator frame, and `evfuse frames`.
+evfuse_add_integration_test(test_shipped_models TIMEOUT 180)
+target_link_libraries(test_shipped_models PRIVATE evfuse_detect evfuse_events evfuse_io evfuse_calib
+                      opencv_imgcodecs)

@@ -32,4 +32,12 @@ void add_perturb_labels(CLI::App& app, int& exit_code);
 /// @brief `evfuse bench eval`: seconds to evaluate N boxes.
 void add_bench_eval(CLI::App& bench, int& exit_code);
 
+/// @brief `evfuse frames`: event_frames' frames at RGB stamps, offline (see cmd_frames.cpp).
+void add_frames(CLI::App& app, int& exit_code);
+
+/// @brief `evfuse detect`: the detector's core on images or a video -> OpenLABEL (cmd_detect.cpp).
+void add_detect(CLI::App& app, int& exit_code);
+/// @brief `evfuse bench detect`: ms per frame of letterbox, inference and decode + NMS.
+void add_bench_detect(CLI::App& bench, int& exit_code);
+
 }  // namespace evfuse::cli

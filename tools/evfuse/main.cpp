@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
   evfuse::cli::add_simulate(app, exit_code);
   evfuse::cli::add_calibrate(app, exit_code);
   evfuse::cli::add_eval(app, exit_code);
+  evfuse::cli::add_frames(app, exit_code);
   evfuse::cli::add_perturb_labels(app, exit_code);
+  evfuse::cli::add_detect(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);

@@ -154,6 +154,29 @@ std::vector<T> Node::get_list(std::string_view key) const {
   return out;
 }
 
+template <class T>
+std::vector<std::vector<T>> Node::get_lists(std::string_view key) const {
+  const YAML::Node c = child(key);
+  if (!c.IsSequence()) fail(key, std::string("expected a list of lists, got ") + node_kind(c));
+  std::vector<std::vector<T>> out(c.size());
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (!c[i].IsSequence()) {
+      fail(key, "element " + std::to_string(i) + ": expected a list, got " + node_kind(c[i]));
+    }
+    for (std::size_t j = 0; j < c[i].size(); ++j) {
+      T v{};
+      if (!convert(c[i][j], v)) {
+        fail(key, "element " + std::to_string(i) + "." + std::to_string(j) + ": expected " +
+                      type_name<T>() + ", got " +
+                      (c[i][j].IsScalar() ? "'" + c[i][j].Scalar() + "'" : node_kind(c[i][j])));
+      }
+      out[i].push_back(std::move(v));
+    }
+  }
+  doc_->leaves.insert(key_path(key));
+  return out;
+}
+
 Nanoseconds Node::get_seconds(std::string_view key) const {
   const double s = get<double>(key);
   // Nanoseconds hold +-9.2e9 s; beyond +-4e9 s (year 2096) a value is a typo, not a setting.
@@ -188,9 +211,10 @@ Node Node::section(std::string_view key) const {
   return Node(doc_, c, key_path(key));
 }
 
-#define EVFUSE_INSTANTIATE(T)                      \
-  template T Node::get<T>(std::string_view) const; \
-  template std::vector<T> Node::get_list<T>(std::string_view) const;
+#define EVFUSE_INSTANTIATE(T)                                        \
+  template T Node::get<T>(std::string_view) const;                   \
+  template std::vector<T> Node::get_list<T>(std::string_view) const; \
+  template std::vector<std::vector<T>> Node::get_lists<T>(std::string_view) const;
 EVFUSE_INSTANTIATE(bool)
 EVFUSE_INSTANTIATE(int)
 EVFUSE_INSTANTIATE(unsigned)

@@ -229,5 +229,26 @@ TEST(CommonSections, ServiceSectionValidation) {
   EXPECT_EQ(issues[2].key, "service.health_rate_hz");
 }
 
+TEST(ConfigDocument, ListsOfLists) {
+  auto doc =
+      Document::parse("a: [[1, 2], [3, 4, 5], []]\nb: []\nc: [1, 2]\nd: [[1, x]]\n", "lists.yaml");
+  ASSERT_TRUE(doc.ok());
+  const Node root = doc.value().root();
+  EXPECT_EQ(root.get_lists<int>("a"), (std::vector<std::vector<int>>{{1, 2}, {3, 4, 5}, {}}));
+  EXPECT_TRUE(root.get_lists<double>("b").empty());
+  try {
+    (void)root.get_lists<int>("c");
+    ADD_FAILURE() << "a flat list read as a list of lists";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "lists.yaml:3: key 'c': element 0: expected a list, got a scalar");
+  }
+  try {
+    (void)root.get_lists<int>("d");
+    ADD_FAILURE() << "a string read as an integer";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "lists.yaml:4: key 'd': element 0.1: expected an integer, got 'x'");
+  }
+}
+
 }  // namespace
 }  // namespace evfuse::config

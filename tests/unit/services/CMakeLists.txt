@@ -28,3 +28,9 @@ evfuse_add_test(test_event_driver_params
   LIBS evfuse_io evfuse_events evfuse_config)
 target_include_directories(test_event_driver_params PRIVATE
                            ${EVFUSE_SOURCE_ROOT}/services/event_driver)
+
+if(TARGET evfuse_detector_core)
+  evfuse_add_test(test_detector_core SOURCES test_detector_core.cpp LIBS evfuse_detector_core)
+  evfuse_add_test(test_detector_params SOURCES test_detector_params.cpp
+                  LIBS evfuse_detector_core)
+endif()

@@ -50,6 +50,9 @@ class Node {
   /// @brief Reads a required sequence of scalars.
   template <class T>
   std::vector<T> get_list(std::string_view key) const;
+  /// @brief Reads a required sequence of sequences of scalars, e.g. `[[1, 2], [3, 4, 5]]`.
+  template <class T>
+  std::vector<std::vector<T>> get_lists(std::string_view key) const;
   /// @brief Reads a number of seconds (double, finite) as nanoseconds.
   Nanoseconds get_seconds(std::string_view key) const;
   /// @brief Reads a path; relative paths are resolved against the YAML file's folder.
