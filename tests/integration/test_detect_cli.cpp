@@ -6,9 +6,9 @@
 //     the boxes YOLOv7's letterbox maps back into each image (three image sizes), after the score
 //     threshold and class-aware NMS, with class names and scores; --draw writes one PNG per image.
 // (b) Every bad input (model path, a non-ONNX file, an input size the model does not have, a class
-//     map with fewer classes than the model, an unknown config key, an unreadable image after good
-//     ones...) is one line naming the cause, exit 2, and nothing written: no --out file, no --draw
-//     folder, no staging folder.
+//     map with fewer classes than the model, an --end2end graph (layout mismatch), an unknown
+//     config key, an unreadable image after good ones...) is one line naming the cause, exit 2, and
+//     nothing written: no --out file, no --draw folder, no staging folder.
 #include <algorithm>
 
 #include <opencv2/imgcodecs.hpp>
@@ -218,6 +218,13 @@ TEST(DetectCli, BadInputIsOneLineExit2AndNothingWritten) {
   expect_fails_writing_nothing(fx,
                                {"--model", model, "--config", config.string(), "--images", images},
                                "does not match input_size 320x320");
+  // A layout mismatch (YOLOv7 --end2end: NMS inside the graph) names every output shape.
+  auto graphs = start({kPython, EVFUSE_SOURCE_DIR "/tests/unit/detect/make_graphs.py",
+                       (fx.dir.path / "graphs").string()});
+  ASSERT_EQ(graphs.wait(std::chrono::milliseconds(120000)), 0) << graphs.err();
+  expect_fails_writing_nothing(
+      fx, {"--model", (fx.dir.path / "graphs" / "end2end.onnx").string(), "--images", images},
+      "unsupported output layout (outputs: ");
   const fs::path three = fx.dir.write("three.yaml", "classes: [CAR, TRUCK, BUS]\n");
   expect_fails_writing_nothing(
       fx, {"--model", model, "--class-map", three.string(), "--images", images},
