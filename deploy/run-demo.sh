@@ -108,12 +108,12 @@ calibration_stage() {
   echo "event_frames (aligned) report: $(tr -d ' \n' < "$OUT/event_frames_aligned_report.json")"
   grep -E "\] calibration +(running|degraded)" "$OUT/health_monitor.log" | tail -n 1 || true
   for instance in rgb eb; do
-    echo "detector_$instance report: $(tr -d ' \n' < "$OUT/detector_${instance}_report.json")"
+    echo "detector_$instance report: $(python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1])), separators=(",", ":")))' "$OUT/detector_${instance}_report.json")"
   done
   grep -E "\] detector_(rgb|eb) " "$OUT/health_monitor.log" | tail -n 2 || true
   echo "== detection: evfuse detect (the services' code path) on the scene's RGB frames, evfuse eval"
   "$BUILD_DIR/tools/evfuse" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
-    --out "$OUT/detections_rgb.json" --draw "$OUT/detections_rgb" --quiet --json
+    --out "$OUT/detections_rgb.json" --draw "$OUT/detections_rgb" --quiet
   "$BUILD_DIR/tools/evfuse" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb.json" \
     --by scenario --plots "$OUT/eval_plots" | sed -n '1,12p'
 }
