@@ -113,6 +113,7 @@ calibration_stage() {
   grep -E "\] detector_(rgb|eb) " "$OUT/health_monitor.log" | tail -n 2 || true
   echo "== detection: evfuse detect (the services' code path) on the scene's RGB frames, evfuse eval"
   "$BUILD_DIR/tools/evfuse" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
+    --timestamps "$sim/rgb_timestamps.csv" \
     --out "$OUT/detections_rgb.json" --draw "$OUT/detections_rgb" --quiet
   "$BUILD_DIR/tools/evfuse" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb.json" \
     --by scenario --plots "$OUT/eval_plots" | sed -n '1,12p'

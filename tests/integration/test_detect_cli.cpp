@@ -253,6 +253,34 @@ TEST(DetectCli, BadInputIsOneLineExit2AndNothingWritten) {
                                "c.png: cannot read the image");
 }
 
+// --timestamps gives each image its capture time (t_us) from a frame,t_us CSV; a CSV without a
+// row for an image is one line, exit 2, nothing written.
+TEST(DetectCli, TimestampsCsvStampsTheFrames) {
+  if (!python_has_onnx()) FAIL() << kNeedOnnx << " (deploy/install-deps.sh installs it)";
+  Fixture fx;
+  fx.image("000001.png", {960, 600}, 10);
+  fx.image("000000.png", {960, 600}, 20);
+  const fs::path csv = fx.dir.write("t.csv", "frame,t_us\n000000.png,20000\n000001.png,60000\n");
+  const fs::path out = fx.dir.path / "det.json";
+  const std::string images = (fx.dir.path / "images").string();
+  const Outcome r = run_evfuse({"detect", "--model", fx.model.string(), "--images", images,
+                                "--timestamps", csv.string(), "--out", out.string(), "--quiet"});
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto labels = io::read_openlabel(out);
+  ASSERT_TRUE(labels.ok()) << labels.error().message;
+  ASSERT_EQ(labels->frames.size(), 2U);
+  EXPECT_EQ(labels->frames[0].t, Microseconds(20'000));
+  EXPECT_EQ(labels->frames[1].t, Microseconds(60'000));
+  const fs::path short_csv = fx.dir.write("short.csv", "frame,t_us\n000000.png,20000\n");
+  expect_fails_writing_nothing(
+      fx, {"--model", fx.model.string(), "--images", images, "--timestamps", short_csv.string()},
+      "--timestamps " + short_csv.string() + ": no row for 000001.png");
+  const fs::path bad_csv = fx.dir.write("bad.csv", "name,t\n");
+  expect_fails_writing_nothing(
+      fx, {"--model", fx.model.string(), "--images", images, "--timestamps", bad_csv.string()},
+      "--timestamps: ");
+}
+
 TEST(DetectCli, ExistingOutputsAreLeftAloneOnFailure) {
   if (!python_has_onnx()) FAIL() << kNeedOnnx << " (deploy/install-deps.sh installs it)";
   Fixture fx;

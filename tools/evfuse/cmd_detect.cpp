@@ -21,6 +21,7 @@
 #include "evfuse/config/document.hpp"
 #include "evfuse/core/atomic_file.hpp"
 #include "evfuse/io/openlabel.hpp"
+#include "evfuse/vision/frame_source.hpp"
 
 namespace evfuse::cli {
 
@@ -30,7 +31,7 @@ namespace fs = std::filesystem;
 using json = nlohmann::ordered_json;
 
 struct DetectOptions {
-  std::string model, image, images, video, config, class_map, backend, out, draw;
+  std::string model, image, images, video, config, class_map, backend, out, draw, timestamps;
   float conf = 0, iou = 0;
   int threads = 1;
   int progress_every = 100;
@@ -42,6 +43,7 @@ struct DetectOptions {
 /// @brief Where the frames come from: image files (sorted) or a video.
 struct Input {
   std::vector<fs::path> files;
+  std::vector<Microseconds> times;  ///< Per file, from --timestamps (empty: 0).
   std::string video;
   std::string description;
 };
@@ -135,6 +137,23 @@ bool image_extension(const fs::path& p) {
   return false;
 }
 
+/// @brief Each image's time from --timestamps (rows `name,t_us`, e.g. rgb_timestamps.csv).
+Status add_times(const DetectOptions& o, Input& in) {
+  if (o.timestamps.empty()) return {};
+  if (!in.video.empty()) return Error{"--timestamps: only with --image or --images"};
+  auto rows = vision::read_frame_stamps(o.timestamps);
+  if (!rows) return Error{"--timestamps: " + rows.error().message};
+  std::map<std::string, Microseconds> by_name;
+  for (const auto& r : *rows) by_name[r.frame] = r.t;
+  for (const auto& f : in.files) {
+    const auto it = by_name.find(f.filename().string());
+    if (it == by_name.end())
+      return Error{"--timestamps " + o.timestamps + ": no row for " + f.filename().string()};
+    in.times.push_back(it->second);
+  }
+  return {};
+}
+
 Result<Input> list_input(const DetectOptions& o) {
   const int given = !o.image.empty() + !o.images.empty() + !o.video.empty();
   if (given != 1) return Error{"give exactly one of --image, --images, --video"};
@@ -163,6 +182,7 @@ Result<Input> list_input(const DetectOptions& o) {
     in.video = o.video;
     in.description = o.video;
   }
+  if (Status s = add_times(o, in); !s) return s.error();
   return in;
 }
 
@@ -222,6 +242,7 @@ class FrameReader {
       return true;
     }
     if (index_ >= in_.files.size()) return false;
+    t = in_.times.empty() ? Microseconds{0} : in_.times[index_];
     const fs::path& f = in_.files[index_++];
     cv::Mat raw = cv::imread(f.string(), cv::IMREAD_UNCHANGED);
     if (raw.empty()) return Error{f.string() + ": cannot read the image"};
@@ -234,7 +255,6 @@ class FrameReader {
       return Error{f.string() + ": expected 1, 3 or 4 channels"};
     }
     name = f.filename().string();
-    t = Microseconds{0};
     return true;
   }
 
@@ -462,6 +482,9 @@ void add_detect(CLI::App& app, int& exit_code) {
   cmd->add_option("--image", o->image, "one image file");
   cmd->add_option("--images", o->images, "a folder of images, taken in sorted file-name order");
   cmd->add_option("--video", o->video, "a video file (frames keyed by index)");
+  cmd->add_option("--timestamps", o->timestamps,
+                  "CSV frame,t_us (e.g. simulate's rgb_timestamps.csv): each image's t_us in the "
+                  "OpenLABEL (default 0)");
   cmd->add_option("--config", o->config,
                   "YAML with a detector: section, e.g. a detector service config (default: the "
                   "installed or source deploy/config/detector_rgb.yaml)");
