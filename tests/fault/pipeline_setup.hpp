@@ -86,6 +86,16 @@ struct MatrixSetup {
     m = replace_once(m, "height: 1200", "height: 576");
     return write("motion", m, name);
   }
+  Service detector() {
+    const std::string name = "fm-detector-" + tag;
+    std::string d = common(read_text(kConfigDir + "/detector_rgb.yaml"), "detector_rgb", name);
+    d = replace_once(d, "model: ../models/rgb.onnx",
+                     "model: " EVFUSE_SOURCE_DIR "/deploy/models/rgb.onnx");
+    d = replace_once(d, "image_topic: evfuse/rgb/image", "image_topic: " + rgb);
+    d = replace_once(d, "detections_topic: evfuse/detections/rgb",
+                     "detections_topic: " + unique("detections"));
+    return write("detector", d, name);
+  }
   Service health_monitor() {
     const std::string name = "fm-health-" + tag;
     return write("health_monitor",

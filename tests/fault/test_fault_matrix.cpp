@@ -1,6 +1,7 @@
 // Fault matrix: every producer -> consumer pair of the pipeline, as real processes over DDS.
 //   event_driver -> event_frames, event_driver -> calibration, rgb_capture -> motion,
-//   event_driver -> health_monitor (every service's evfuse/health).
+//   rgb_capture -> detector (the shipped rgb model), event_driver -> health_monitor (every
+//   service's evfuse/health).
 // Faults, one after another on the same pair: the consumer SIGSTOPped and continued, both pinned
 // to one core beside a busy loop (CPU starvation), a second instance of the consumer's name, the
 // consumer SIGKILLed and restarted, the producer SIGKILLed and restarted. Everything is judged
@@ -374,14 +375,15 @@ TEST_P(FaultMatrix, ProducerKeepsItsRateAndTheConsumerRecovers) {
 
 INSTANTIATE_TEST_SUITE_P(
     Pairs, FaultMatrix,
-    ::testing::Values(Pair{"event_driver -> event_frames", &MatrixSetup::event_driver,
-                           &MatrixSetup::event_frames},
-                      Pair{"event_driver -> calibration", &MatrixSetup::event_driver,
-                           &MatrixSetup::calibration, 20},
-                      Pair{"rgb_capture -> motion", &MatrixSetup::rgb_capture,
-                           &MatrixSetup::motion},
-                      Pair{"event_driver -> health_monitor", &MatrixSetup::event_driver,
-                           &MatrixSetup::health_monitor}),
+    ::testing::Values(
+        Pair{"event_driver -> event_frames", &MatrixSetup::event_driver,
+             &MatrixSetup::event_frames},
+        Pair{"event_driver -> calibration", &MatrixSetup::event_driver, &MatrixSetup::calibration,
+             20},
+        Pair{"rgb_capture -> motion", &MatrixSetup::rgb_capture, &MatrixSetup::motion},
+        Pair{"rgb_capture -> detector", &MatrixSetup::rgb_capture, &MatrixSetup::detector},
+        Pair{"event_driver -> health_monitor", &MatrixSetup::event_driver,
+             &MatrixSetup::health_monitor}),
     [](const ::testing::TestParamInfo<Pair>& i) {
       std::string n = i.param.label;
       for (char& ch : n) {
