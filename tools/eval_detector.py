@@ -109,8 +109,8 @@ def table(name, report):
             cells.append("—" if not v or v.get("gt", 0) == 0 or v["ap"] is None
                          else f"{v['ap']:.3f} ({v['gt']})")
         m = g.get("map")
-        lines.append(f"| {scene} | " + " | ".join(cells) + f" | {m:.3f} |" if m is not None
-                     else f"| {scene} | " + " | ".join(cells) + " | — |")
+        cells.append("—" if m is None else f"{m:.3f}")
+        lines.append(f"| {scene} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 

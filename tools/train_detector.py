@@ -163,9 +163,9 @@ class Exported(nn.Module):
         return torch.cat([xy, wh, torch.sigmoid(out[:, 4:])], 1)
 
 
-def assign(targets, h, w, radius):
-    """Per image: (cell index, class, box x0y0x1y1) of the positive cells."""
-    cx, cy = cell_centres(h, w)
+def assign(targets, cx, cy, h, w, radius):
+    """Per image: (cell index, class, box x0y0x1y1) of the positive cells (cx, cy: the cell
+    centres of an h x w head)."""
     out = []
     for t in targets:
         t = t[t[:, 0] >= 0]
@@ -227,7 +227,7 @@ def loss_of(out, targets, radius):
     cx, cy = cell_centres(h, w)
     cls_target = torch.zeros(b, nc, h * w)
     box_loss, positives = out.new_zeros(()), 0
-    for i, (cells, cls, boxes) in enumerate(assign(targets, h, w, radius)):
+    for i, (cells, cls, boxes) in enumerate(assign(targets, cx, cy, h, w, radius)):
         if len(cells) == 0:
             continue
         d = torch.exp(out[i, :4, cells].clamp(max=8.0)) * STRIDE

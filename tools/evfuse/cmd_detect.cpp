@@ -127,16 +127,6 @@ Result<detect::DetectorParams> load_detector(const fs::path& file, const DetectO
   }
 }
 
-bool image_extension(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return std::tolower(c); });
-  for (const char* x :
-       {".png", ".jpg", ".jpeg", ".bmp", ".tif", ".tiff", ".pgm", ".ppm", ".pnm", ".webp"}) {
-    if (e == x) return true;
-  }
-  return false;
-}
-
 /// @brief Each image's time from --timestamps (rows `name,t_us`, e.g. rgb_timestamps.csv).
 Status add_times(const DetectOptions& o, Input& in) {
   if (o.timestamps.empty()) return {};
@@ -166,7 +156,7 @@ Result<Input> list_input(const DetectOptions& o) {
   } else if (!o.images.empty()) {
     if (!fs::is_directory(o.images, ec)) return Error{"--images " + o.images + ": no such folder"};
     for (const auto& e : fs::directory_iterator(o.images, ec)) {
-      if (e.is_regular_file() && image_extension(e.path())) in.files.push_back(e.path());
+      if (e.is_regular_file() && vision::is_image_file(e.path())) in.files.push_back(e.path());
     }
     if (ec) return Error{"--images " + o.images + ": " + ec.message()};
     std::sort(in.files.begin(), in.files.end(),

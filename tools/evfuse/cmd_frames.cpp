@@ -1,6 +1,5 @@
 #include <filesystem>
 #include <iostream>
-#include <regex>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -13,6 +12,7 @@
 #include "evfuse/vision/frame_source.hpp"
 #include "frame_builder.hpp"
 #include "params.hpp"
+#include "size_option.hpp"
 
 namespace evfuse::cli {
 
@@ -52,13 +52,8 @@ Result<event_frames::Params> load_params(const FramesOptions& o) {
       if (!t) return Error{"--calibration: " + t.error().message};
       a.transform = *t;
     }
-    if (!o.rgb_size.empty()) {
-      std::smatch m;
-      static const std::regex re("^([0-9]{1,5})x([0-9]{1,5})$");
-      if (!std::regex_match(o.rgb_size, m, re))
-        return Error{"--rgb-size '" + o.rgb_size + "': expected WxH, e.g. 960x600"};
-      a.rgb_size = {std::stoi(m[1]), std::stoi(m[2])};
-    }
+    if (!o.rgb_size.empty() && !parse_size(o.rgb_size, a.rgb_size))
+      return Error{"--rgb-size '" + o.rgb_size + "': expected WxH, e.g. 960x600"};
     if (const auto issues = a.validate(); !issues.empty())
       return Error{"alignment." + issues.front().key + ": " + issues.front().message};
     p->alignment = a;

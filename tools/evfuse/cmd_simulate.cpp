@@ -1,11 +1,11 @@
 #include <cmath>
 #include <iostream>
-#include <regex>
 
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "evfuse/sim/simulator.hpp"
+#include "size_option.hpp"
 
 namespace evfuse::cli {
 
@@ -42,14 +42,6 @@ struct SimulateOptions {
   bool json = false;
   bool quiet = false;
 };
-
-bool parse_size(const std::string& text, cv::Size& out) {
-  std::smatch m;
-  static const std::regex re("^([0-9]{1,5})x([0-9]{1,5})$");
-  if (!std::regex_match(text, m, re)) return false;
-  out = {std::stoi(m[1]), std::stoi(m[2])};
-  return true;
-}
 
 nlohmann::json summary_json(const SimulateOptions& o, const sim::SimSummary& s) {
   std::vector<double> t(s.transform.val, s.transform.val + 9);

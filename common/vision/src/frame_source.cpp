@@ -29,15 +29,6 @@ Microseconds frame_time(std::uint64_t index, double fps) {
   return Microseconds(std::llround(static_cast<double>(index) * 1e6 / fps));
 }
 
-bool is_image(const fs::path& p) {
-  static const std::set<std::string> kExt{".png", ".jpg",  ".jpeg", ".bmp",
-                                          ".tif", ".tiff", ".pgm",  ".ppm"};
-  std::string ext = p.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return kExt.count(ext) > 0;
-}
-
 class ImageFolderSource final : public FrameSource {
  public:
   explicit ImageFolderSource(std::vector<FrameStamp> frames, fs::path dir)
@@ -130,7 +121,8 @@ Result<std::vector<FrameStamp>> folder_frames(const FrameSourceParams& p) {
     return Error{p.path.string() + ": an image folder needs fps or a timestamps CSV"};
   std::vector<std::string> names;
   for (const auto& e : fs::directory_iterator(p.path)) {
-    if (e.is_regular_file() && is_image(e.path())) names.push_back(e.path().filename().string());
+    if (e.is_regular_file() && is_image_file(e.path()))
+      names.push_back(e.path().filename().string());
   }
   std::sort(names.begin(), names.end());
   for (std::size_t i = 0; i < names.size(); ++i) frames.push_back({names[i], frame_time(i, p.fps)});
@@ -189,6 +181,15 @@ Result<std::unique_ptr<FrameSource>> open_frame_source(const FrameSourceParams& 
   auto video = std::make_unique<VideoFileSource>(p.path, std::move(stamps), p.fps);
   if (Status s = video->open(); !s) return s.error();
   return std::unique_ptr<FrameSource>(std::move(video));
+}
+
+bool is_image_file(const fs::path& p) {
+  static const std::set<std::string> kExt{".png",  ".jpg", ".jpeg", ".bmp", ".tif",
+                                          ".tiff", ".pgm", ".ppm",  ".pnm", ".webp"};
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  return kExt.count(ext) > 0;
 }
 
 }  // namespace evfuse::vision

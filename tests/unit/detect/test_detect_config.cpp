@@ -50,7 +50,8 @@ std::string replace(std::string s, const std::string& from, const std::string& t
 
 struct Fixture {
   testing::TempDir dir;
-  std::filesystem::path model = dir.write("models/rgb.onnx", "placeholder");
+  std::filesystem::path model =
+      dir.write("models/rgb.onnx", "not read: the YAML reader only checks that the file exists");
 
   Result<Config> load(const std::string& text) const {
     return config::load<Config>(dir.write("detector.yaml", text));

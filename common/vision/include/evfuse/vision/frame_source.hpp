@@ -35,6 +35,10 @@ struct FrameStamp {
 /// frame with non-decreasing times. Errors name the file and line.
 Result<std::vector<FrameStamp>> read_frame_stamps(const std::filesystem::path& csv);
 
+/// @brief True for the image file extensions a folder of frames is made of (case-insensitive):
+/// .png .jpg .jpeg .bmp .tif .tiff .pgm .ppm .pnm .webp.
+bool is_image_file(const std::filesystem::path& p);
+
 /// @brief Where the frames come from.
 struct FrameSourceParams {
   std::filesystem::path path;            ///< A video file or a folder of images.
