@@ -54,16 +54,11 @@ if(EVFUSE_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
-set(EVFUSE_CONFIG_DIR ${CMAKE_INSTALL_FULL_SYSCONFDIR}/evfuse)
-set(EVFUSE_DOC_DIR ${CMAKE_INSTALL_FULL_DOCDIR})
-install(DIRECTORY deploy/config deploy/dds deploy/models DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/evfuse)
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
-file(GLOB unit_templates ${CMAKE_CURRENT_SOURCE_DIR}/deploy/systemd/*.service.in)
-foreach(tmpl IN LISTS unit_templates)
-  get_filename_component(unit ${tmpl} NAME_WLE)
-  configure_file(${tmpl} ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} @ONLY)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/systemd/${unit} DESTINATION lib/systemd/system)
-endforeach()
-install(FILES deploy/systemd/evfuse.target DESTINATION lib/systemd/system)
+# Install layout (/usr/bin, /etc/evfuse, /usr/share/evfuse/models, systemd units, sysusers.d) and
+# the Debian package (cpack -G DEB); see deploy/packaging/.
+if(NOT EVFUSE_COMMON_ONLY)
+  include(deploy/packaging/install.cmake)
+  include(deploy/packaging/cpack.cmake)
+endif()
 
 evfuse_check_layers()

@@ -12,7 +12,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev
   libopencv-dev libeigen3-dev libzstd-dev opencv-doc libnanoflann-dev
   libaravis-dev aravis-tools-cli libusb-1.0-0-dev
-  python3-onnx
+  python3-onnx python3-yaml nodejs npm
 )
 if [ "${1:-}" = "--train" ]; then
   PACKAGES+=(python3-torch python3-opencv)

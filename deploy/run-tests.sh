@@ -2,7 +2,8 @@
 # @brief Sets up a fresh Debian 12 machine and runs every evfuse test: installs the packages,
 # builds with warnings as errors, fuzzes every decoder (clang, ASan + UBSan; 60 s each under CI,
 # EVFUSE_FUZZ_SECONDS to change, 0 to skip), then runs ctest (unit, lint and multi-process
-# integration tests over real Fast DDS).
+# integration tests over real Fast DDS; the recordings are also checked by the npm MCAP readers
+# that `npm ci` installs into tests/mcap_check).
 # Usage: deploy/run-tests.sh [BUILD_DIR]     (default: build-tests)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -17,4 +18,7 @@ cmake --build "$BUILD_DIR" -j "$JOBS"
 if [ "$FUZZ_SECONDS" -gt 0 ]; then
   JOBS=$JOBS tests/fuzz/run.sh "$FUZZ_SECONDS"
 fi
+# The independent MCAP readers (npm @mcap/core, @foxglove/omgidl-*) that check evfuse's recordings,
+# at the versions of the committed lock file.
+npm ci --prefix tests/mcap_check --no-audit --no-fund --loglevel=error
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"

@@ -31,3 +31,20 @@ add_library(evfuse_msgs STATIC ${gen_sources})
 add_library(evfuse::msgs ALIAS evfuse_msgs)
 target_include_directories(evfuse_msgs SYSTEM PUBLIC ${gen_root})
 target_link_libraries(evfuse_msgs PUBLIC fastcdr fastrtps)
+
+# The IDL text of every type (Header.idl inlined), the schemas of MCAP recordings (evfuse_wire).
+set(idl_text_source ${gen_root}/evfuse/idl_text.cpp)
+set(idl_files "")
+foreach(name IN LISTS EVFUSE_IDL)
+  list(APPEND idl_files ${CMAKE_CURRENT_SOURCE_DIR}/${name}.idl)
+endforeach()
+list(REMOVE_ITEM EVFUSE_IDL Header)
+list(JOIN EVFUSE_IDL "," idl_names)
+add_custom_command(
+  OUTPUT ${idl_text_source}
+  COMMAND ${CMAKE_COMMAND} -DIDL_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DNAMES=${idl_names}
+          -DOUT=${idl_text_source} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  DEPENDS ${idl_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_idl.cmake
+  COMMENT "Embedding the IDL texts"
+  VERBATIM)
+add_library(evfuse_idl_text STATIC ${idl_text_source})

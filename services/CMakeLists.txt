@@ -4,10 +4,10 @@
 # @brief evfuse_wire: the one home of IDL <-> domain conversions and sequence tracking.
 add_library(evfuse_wire wire/src/header.cpp wire/src/event_packet.cpp wire/src/image.cpp
             wire/src/extrinsic.cpp wire/src/detections.cpp wire/src/health.cpp
-            wire/src/sequence.cpp)
+            wire/src/sequence.cpp wire/src/cdr.cpp)
 target_include_directories(evfuse_wire PUBLIC wire/include)
 target_link_libraries(evfuse_wire PUBLIC evfuse_core evfuse_geometry evfuse_events evfuse_msgs opencv_core
-                      PRIVATE opencv_imgproc)
+                      PRIVATE opencv_imgproc evfuse_idl_text)
 evfuse_warnings(evfuse_wire)
 
 add_library(evfuse_service_runtime runtime/src/args.cpp runtime/src/stop.cpp runtime/src/health.cpp

@@ -64,3 +64,9 @@ target_compile_definitions(evfuse PRIVATE
 target_sources(evfuse PRIVATE evfuse/cmd_fuse.cpp evfuse/cmd_motion.cpp evfuse/cmd_viz.cpp
                evfuse/cmd_bench_fusion.cpp evfuse/cmd_blend.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_fusion evfuse_match)
+
+# evfuse record, replay, mcap info|export|recover and listen: the recorder service's code
+# (services/recorder) and services/playback.
+target_sources(evfuse PRIVATE evfuse/cmd_record.cpp evfuse/cmd_replay.cpp evfuse/cmd_mcap.cpp
+               evfuse/cmd_listen.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_recorder_app evfuse_playback)

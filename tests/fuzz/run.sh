@@ -10,7 +10,7 @@ shift || true
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${root}/build-fuzz"
 data="${EVFUSE_SHARED_DATA_DIR:-${root}/../shared/data}/events"
-all=(evt3 evt2 evt21 dat text header evt3_roundtrip openlabel)
+all=(evt3 evt2 evt21 dat text header evt3_roundtrip openlabel mcap)
 fuzzers=("$@")
 [[ $# -eq 0 ]] && fuzzers=("${all[@]}")
 
@@ -58,6 +58,7 @@ for f in "${fuzzers[@]}"; do
     dat) seed "${corpus}" "${data}"/*.dat ;;
     header) seed "${corpus}" "${data}"/*.raw "${data}"/*.dat ;;
     openlabel) mkdir -p "${corpus}" && cp "${root}"/tests/unit/io/data/openlabel/*.json "${corpus}/" ;;
+    mcap) mkdir -p "${corpus}" && cp "${root}"/tests/fuzz/seeds/mcap/*.mcap "${corpus}/" ;;
     text) mkdir -p "${corpus}"
           printf '# geometry 640x480\nt,x,y,p\n10 1 2 1\n11,3,4,0\n' >"${corpus}/seed.txt" ;;
   esac

@@ -77,3 +77,12 @@ if(TARGET evfuse-fusion)
   target_link_libraries(test_fusion_service PRIVATE evfuse_fusion evfuse_config evfuse_io
                         evfuse_detect opencv_imgcodecs opencv_imgproc)
 endif()
+# Record / replay / export / listen: sample_publisher (a DDS peer publishing every evfuse type),
+# evfuse record, evfuse-recorder, evfuse replay, evfuse mcap, evfuse listen, and the independent
+# npm readers of tests/mcap_check (installed by deploy/run-tests.sh with npm ci).
+add_executable(sample_publisher sample_publisher.cpp)
+target_link_libraries(sample_publisher PRIVATE evfuse_dds evfuse_wire CLI11::CLI11
+                      nlohmann_json::nlohmann_json)
+evfuse_warnings(sample_publisher)
+evfuse_add_integration_test(test_record_replay TIMEOUT 300 evfuse-recorder sample_publisher)
+target_link_libraries(test_record_replay PRIVATE evfuse_io)

@@ -51,4 +51,13 @@ void add_viz(CLI::App& app, int& exit_code);
 /// @brief `evfuse bench fusion`: ms per frame of SLF and STLF, and of the assignment solver.
 void add_bench_fusion(CLI::App& bench, int& exit_code);
 
+/// @brief `evfuse record`: evfuse topics to MCAP, the recorder service's code (cmd_record.cpp).
+void add_record(CLI::App& app, int& exit_code);
+/// @brief `evfuse replay`: an MCAP recording back into DDS at its timing (cmd_replay.cpp).
+void add_replay(CLI::App& app, int& exit_code);
+/// @brief `evfuse mcap info|export|recover` (cmd_mcap.cpp).
+void add_mcap(CLI::App& app, int& exit_code);
+/// @brief `evfuse listen`: the traffic-control-center consumer (cmd_listen.cpp).
+void add_listen(CLI::App& app, int& exit_code);
+
 }  // namespace evfuse::cli

@@ -30,6 +30,10 @@ int main(int argc, char** argv) {
   evfuse::cli::add_motion(app, exit_code);
   evfuse::cli::add_viz(app, exit_code);
   evfuse::cli::add_blend(app, exit_code);
+  evfuse::cli::add_record(app, exit_code);
+  evfuse::cli::add_replay(app, exit_code);
+  evfuse::cli::add_mcap(app, exit_code);
+  evfuse::cli::add_listen(app, exit_code);
   evfuse::cli::add_bench(app, exit_code);
   try {
     app.parse(argc, argv);

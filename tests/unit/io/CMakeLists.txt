@@ -6,3 +6,6 @@ evfuse_add_test(test_io
 # OpenLABEL reader/writer.
 target_sources(test_io PRIVATE test_openlabel.cpp)
 target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json)
+
+# MCAP writer/reader/recover (tests are named mcap.*: ctest -R mcap).
+evfuse_add_test(test_mcap SOURCES test_mcap.cpp LIBS evfuse_io TIMEOUT 60)

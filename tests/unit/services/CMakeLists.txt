@@ -45,3 +45,4 @@ if(TARGET evfuse_fusion_service_core)
   evfuse_add_test(test_fusion_service_node SOURCES test_fusion_node.cpp
                   LIBS evfuse_fusion_service_core)
 endif()
+evfuse_add_test(test_recorder_core SOURCES test_recorder_core.cpp LIBS evfuse_recorder_core)

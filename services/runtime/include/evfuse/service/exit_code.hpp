@@ -11,6 +11,7 @@ enum ExitCode : int {
   kExitConfig = 2,        ///< the YAML file is invalid: one line names file, line and key
   kExitStartup = 3,       ///< a resource could not be opened at start (profiles, topic, source)
   kExitSourceFailed = 4,  ///< the input failed while running (e.g. an unreadable recording)
+  kExitOutputFailed = 5,  ///< the output failed while running (e.g. a full disk)
   kExitDataSharingLost =
       75,  ///< a Fast DDS data-sharing reader was lost (dds::kExitDataSharingLost)
 };

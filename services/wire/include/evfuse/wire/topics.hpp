@@ -22,6 +22,15 @@ using DetectionsTopic = msg::DetectionListPubSubType;        ///< evfuse/detecti
 using FusedObjectsTopic = msg::FusedObjectListPubSubType;    ///< evfuse/fusion/objects
 using HealthTopic = msg::ServiceHealthPubSubType;            ///< evfuse/health
 
+/// @brief The sample types of the topics, for code that holds samples outside a DDS loan.
+using ImageMsg = ImageTopic::type;
+using EventPacketMsg = EventPacketTopic::type;
+using TriggerPacketMsg = TriggerPacketTopic::type;
+using DetectionsMsg = DetectionsTopic::type;
+using FusedObjectsMsg = FusedObjectsTopic::type;
+using ExtrinsicMsg = ExtrinsicTopic::type;
+using HealthMsg = HealthTopic::type;
+
 /// @brief Most events in one evfuse/events/packets sample.
 inline constexpr std::size_t kEventPacketCapacity = EVFUSE_EVENT_PACKET_CAPACITY;
 /// @brief Most trigger edges in one evfuse/events/triggers sample.

@@ -1,0 +1,308 @@
+#include "playback/export.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "evfuse/detect/class_map.hpp"
+#include "evfuse/io/evt3_encoder.hpp"
+#include "evfuse/io/mcap.hpp"
+#include "evfuse/io/openlabel.hpp"
+#include "evfuse/wire/cdr.hpp"
+#include "evfuse/wire/detections.hpp"
+#include "evfuse/wire/event_packet.hpp"
+#include "evfuse/wire/extrinsic.hpp"
+#include "evfuse/wire/health.hpp"
+#include "evfuse/wire/image.hpp"
+
+namespace evfuse::playback {
+
+namespace {
+
+namespace fs = std::filesystem;
+using json = nlohmann::ordered_json;
+
+std::int64_t stamp_us(const wire::Meta& m) {
+  return std::chrono::duration_cast<Microseconds>(m.stamp.time_since_epoch()).count();
+}
+
+/// @brief One export format: consume() per message, finish() at the end.
+class Sink {
+ public:
+  virtual ~Sink() = default;
+  /// @brief False when the payload did not decode (counted, skipped).
+  virtual bool consume(std::span<const std::byte> cdr, ExportReport& r) = 0;
+  virtual Status finish(ExportReport& r) = 0;
+};
+
+class PngSink final : public Sink {
+ public:
+  explicit PngSink(fs::path dir) : dir_(std::move(dir)), csv_(dir_ / "timestamps.csv") {
+    csv_ << "frame,t_us\n";
+  }
+  bool consume(std::span<const std::byte> cdr, ExportReport& r) override {
+    if (!wire::decode_cdr(cdr, *msg_)) return false;
+    cv::Mat image;
+    if (wire::from_msg(*msg_, image) != wire::ImageCheck::kOk) return false;
+    char name[32];
+    std::snprintf(name, sizeof name, "%06llu.png", static_cast<unsigned long long>(r.messages));
+    if (!cv::imwrite((dir_ / name).string(), image)) {
+      error_ = "cannot write " + (dir_ / name).string();
+      return false;
+    }
+    csv_ << name << "," << stamp_us(wire::meta_of(*msg_).meta) << "\n";
+    return true;
+  }
+  Status finish(ExportReport& r) override {
+    csv_.close();
+    if (!error_.empty()) return Error{error_};
+    if (!csv_) return Error{"cannot write " + (dir_ / "timestamps.csv").string()};
+    r.files = {dir_};
+    return {};
+  }
+
+ private:
+  fs::path dir_;
+  std::ofstream csv_;
+  std::unique_ptr<wire::ImageMsg> msg_ = std::make_unique<wire::ImageMsg>();
+  std::string error_;
+};
+
+class Evt3Sink final : public Sink {
+ public:
+  explicit Evt3Sink(fs::path path) : path_(std::move(path)) {}
+  bool consume(std::span<const std::byte> cdr, ExportReport& r) override {
+    if (!wire::decode_cdr(cdr, *msg_)) return false;
+    events_.clear();
+    const auto info = wire::from_msg(*msg_, events_);
+    if (!info) return false;
+    if (!geometry_) geometry_ = info->geometry;
+    encoder_.encode(events_, {}, body_);
+    r.events += events_.size();
+    return true;
+  }
+  Status finish(ExportReport& r) override {
+    std::ofstream out(path_, std::ios::binary | std::ios::trunc);
+    const std::string header = io::make_evt3_header(geometry_.value_or(SensorSize{}), {});
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(reinterpret_cast<const char*>(body_.data()),
+              static_cast<std::streamsize>(body_.size()));
+    if (!out) return Error{"cannot write " + path_.string()};
+    if (encoder_.stats().dropped > 0) {
+      return Error{path_.string() + ": " + std::to_string(encoder_.stats().dropped) +
+                   " events not representable in EVT 3.0"};
+    }
+    r.files = {path_};
+    return {};
+  }
+
+ private:
+  fs::path path_;
+  std::unique_ptr<wire::EventPacketMsg> msg_ = std::make_unique<wire::EventPacketMsg>();
+  std::vector<Event> events_;
+  std::optional<SensorSize> geometry_;
+  io::Evt3Encoder encoder_;
+  std::vector<std::uint8_t> body_;
+};
+
+std::string sources_text(std::uint32_t s) {
+  std::string out;
+  if (s & 1U) out += "rgb";
+  if (s & 2U) out += out.empty() ? "events" : "+events";
+  if (s & 4U) out += out.empty() ? "blended" : "+blended";
+  return out.empty() ? "none" : out;
+}
+
+io::LabelObject label_of(const Box& b, float score, std::uint32_t class_id,
+                         const detect::ClassMap& classes, std::size_t n) {
+  io::LabelObject l;
+  l.type = classes.name(static_cast<int>(class_id));
+  l.uid = "obj_" + std::to_string(n);
+  l.name = l.type + "_" + std::to_string(n);
+  l.box = {b.x + b.width / 2, b.y + b.height / 2, b.width, b.height};
+  l.score = score;
+  return l;
+}
+
+/// @brief Detection or fused-object lists as OpenLABEL, one frame per message (key = index).
+class OpenLabelSink final : public Sink {
+ public:
+  OpenLabelSink(fs::path path, bool fused, detect::ClassMap classes)
+      : path_(std::move(path)), fused_(fused), classes_(std::move(classes)) {
+    labels_.annotator = "evfuse mcap export";
+    labels_.coordinate_frame = "rgb";
+  }
+  bool consume(std::span<const std::byte> cdr, ExportReport& r) override {
+    io::LabelFrame f;
+    f.index = static_cast<std::int64_t>(r.messages);
+    if (fused_) {
+      if (!wire::decode_cdr(cdr, *objects_)) return false;
+      const auto list = wire::from_msg(*objects_);
+      if (!list) return false;
+      f.t = Microseconds(stamp_us(list->meta));
+      for (const FusedObject& o : list->objects) {
+        io::LabelObject l = label_of(o.box, o.score, o.class_id, classes_, f.objects.size());
+        if (o.track_id > 0) l.uid = "track_" + std::to_string(o.track_id);
+        l.attributes["source"] = sources_text(o.sources);
+        l.numbers = {{"track_id", static_cast<double>(o.track_id)}, {"vx", o.vx}, {"vy", o.vy}};
+        f.objects.push_back(std::move(l));
+      }
+    } else {
+      if (!wire::decode_cdr(cdr, *detections_)) return false;
+      const auto list = wire::from_msg(*detections_);
+      if (!list) return false;
+      f.t = Microseconds(stamp_us(list->meta));
+      for (const Detection& d : list->detections) {
+        f.objects.push_back(label_of(d.box, d.score, d.class_id, classes_, f.objects.size()));
+      }
+    }
+    labels_.frames.push_back(std::move(f));
+    return true;
+  }
+  Status finish(ExportReport& r) override {
+    if (Status s = io::write_openlabel(path_, labels_); !s) return s;
+    r.files = {path_};
+    return {};
+  }
+
+ private:
+  fs::path path_;
+  bool fused_;
+  detect::ClassMap classes_;
+  io::LabelFile labels_;
+  std::unique_ptr<wire::FusedObjectsMsg> objects_ = std::make_unique<wire::FusedObjectsMsg>();
+  std::unique_ptr<wire::DetectionsMsg> detections_ = std::make_unique<wire::DetectionsMsg>();
+};
+
+json meta_json(const wire::Meta& m) {
+  return {
+      {"stamp_ns", m.stamp.time_since_epoch().count()}, {"seq", m.seq}, {"sensor_id", m.sensor_id}};
+}
+
+/// @brief Health, calibration and trigger samples as JSON lines.
+class JsonlSink final : public Sink {
+ public:
+  JsonlSink(fs::path path, wire::MsgType type) : path_(std::move(path)), type_(type), out_(path_) {}
+  bool consume(std::span<const std::byte> cdr, ExportReport&) override {
+    const auto j = decode(cdr);
+    if (!j) return false;
+    out_ << j->dump() << "\n";
+    return true;
+  }
+  Status finish(ExportReport& r) override {
+    out_.close();
+    if (!out_) return Error{"cannot write " + path_.string()};
+    r.files = {path_};
+    return {};
+  }
+
+ private:
+  std::optional<json> decode(std::span<const std::byte> cdr) {
+    if (type_ == wire::MsgType::kHealth) {
+      wire::HealthMsg m;
+      if (!wire::decode_cdr(cdr, m)) return std::nullopt;
+      const wire::HealthReport h = wire::from_msg(m);
+      return json{{"header", meta_json(h.meta)},
+                  {"service", h.service},
+                  {"state", h.state},
+                  {"rate_hz", h.rate_hz},
+                  {"latency_p50_ms", h.latency_p50_ms},
+                  {"latency_p99_ms", h.latency_p99_ms},
+                  {"processed", h.processed},
+                  {"drops", h.drops},
+                  {"errors", h.errors},
+                  {"overwritten", h.overwritten},
+                  {"detail", h.detail}};
+    }
+    if (type_ == wire::MsgType::kExtrinsic) {
+      wire::ExtrinsicMsg m;
+      if (!wire::decode_cdr(cdr, m)) return std::nullopt;
+      return json{{"header", meta_json(wire::from_msg(m.header()))},
+                  {"transform", std::vector<double>(m.transform().begin(), m.transform().end())},
+                  {"reprojection_error_px", m.reprojection_error_px()},
+                  {"status", m.status()},
+                  {"inliers", m.inliers()}};
+    }
+    auto m = std::make_unique<wire::TriggerPacketMsg>();
+    if (!wire::decode_cdr(cdr, *m)) return std::nullopt;
+    std::vector<TriggerEvent> edges;
+    const auto meta = wire::from_msg(*m, edges);
+    if (!meta) return std::nullopt;
+    json list = json::array();
+    for (const TriggerEvent& e : edges) {
+      list.push_back({{"t_us", e.t.count()}, {"channel", e.channel}, {"value", e.value}});
+    }
+    return json{{"header", meta_json(*meta)}, {"edges", list}};
+  }
+
+  fs::path path_;
+  wire::MsgType type_;
+  std::ofstream out_;
+};
+
+Result<std::unique_ptr<Sink>> make_sink(const ExportOptions& o, wire::MsgType type,
+                                        ExportReport& r) {
+  switch (type) {
+    case wire::MsgType::kImage:
+      r.format = "png";
+      return std::unique_ptr<Sink>(new PngSink(o.out_dir));
+    case wire::MsgType::kEventPacket:
+      r.format = "evt3";
+      return std::unique_ptr<Sink>(new Evt3Sink(o.out_dir / "events.raw"));
+    case wire::MsgType::kDetectionList:
+    case wire::MsgType::kFusedObjectList: {
+      auto classes = o.class_map.empty() ? Result<detect::ClassMap>(detect::ClassMap::tumtraf())
+                                         : detect::ClassMap::load(o.class_map);
+      if (!classes) return classes.error();
+      r.format = "openlabel";
+      return std::unique_ptr<Sink>(new OpenLabelSink(
+          o.out_dir / "objects.json", type == wire::MsgType::kFusedObjectList, classes.value()));
+    }
+    default:
+      r.format = "jsonl";
+      return std::unique_ptr<Sink>(new JsonlSink(o.out_dir / "messages.jsonl", type));
+  }
+}
+
+}  // namespace
+
+Result<ExportReport> export_topic(const ExportOptions& o) {
+  auto reader = io::mcap::Reader::open(o.file);
+  if (!reader) return reader.error();
+  const io::mcap::ChannelInfo* channel = nullptr;
+  for (const auto& [id, c] : reader->info().channels) {
+    if (c.channel.topic == o.topic) channel = &c;
+  }
+  if (channel == nullptr) return Error{o.file.string() + ": no channel '" + o.topic + "'"};
+  const auto schema = reader->info().schemas.find(channel->channel.schema_id);
+  const auto type = schema == reader->info().schemas.end()
+                        ? std::nullopt
+                        : wire::msg_type_from_name(schema->second.name);
+  if (!type) return Error{o.file.string() + ": channel '" + o.topic + "' has no evfuse schema"};
+  std::error_code ec;
+  fs::create_directories(o.out_dir, ec);
+  if (ec) return Error{"cannot create " + o.out_dir.string() + ": " + ec.message()};
+  ExportReport r;
+  r.topic = o.topic;
+  r.type = std::string(wire::msg_type_info(*type).name);
+  auto sink = make_sink(o, *type, r);
+  if (!sink) return sink.error();
+  io::mcap::ReadOptions ro;
+  ro.topics = {o.topic};
+  auto read = reader->read(ro, [&](const io::mcap::MessageRecord& m) {
+    if ((*sink)->consume(m.data, r)) {
+      ++r.messages;
+    } else {
+      ++r.errors;
+    }
+    return true;
+  });
+  if (!read) return read.error();
+  if (Status s = (*sink)->finish(r); !s) return s.error();
+  return r;
+}
+
+}  // namespace evfuse::playback

@@ -1,0 +1,223 @@
+#include "playback/replayer.hpp"
+
+#include <cstring>
+#include <memory>
+#include <thread>
+#include <vector>
+
+#include "evfuse/dds/participant.hpp"
+#include "evfuse/dds/publisher.hpp"
+#include "evfuse/dds/shm_cleanup.hpp"
+#include "evfuse/io/mcap.hpp"
+#include "evfuse/wire/cdr.hpp"
+
+namespace evfuse::playback {
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+/// @brief A publisher of one topic, whatever its type.
+class Output {
+ public:
+  virtual ~Output() = default;
+  /// @brief Decodes and publishes one payload; false when it failed.
+  virtual bool publish(std::span<const std::byte> cdr) = 0;
+  virtual int matched() const = 0;
+  /// @brief Touches every sample of the writer's pool once, so that the first samples of the
+  /// replay are not late by the page faults of a fresh shared-memory pool (~3 ms per image).
+  virtual void warm() = 0;
+};
+
+template <class PubSubType>
+class TypedOutput final : public Output {
+ public:
+  explicit TypedOutput(dds::Publisher<PubSubType> pub) : pub_(std::move(pub)) {}
+
+  bool publish(std::span<const std::byte> cdr) override {
+    if constexpr (std::is_same_v<PubSubType, wire::HealthTopic>) {
+      typename PubSubType::type m;
+      if (!wire::decode_cdr(cdr, m)) return false;
+      return pub_.write(m);
+    } else {
+      auto loan = pub_.loan();
+      if (!loan) return false;
+      if (!wire::decode_cdr(cdr, **loan)) return false;  // the loan is discarded
+      return pub_.publish(std::move(*loan));
+    }
+  }
+
+  int matched() const override { return pub_.matched(); }
+
+  void warm() override {
+    if constexpr (!std::is_same_v<PubSubType, wire::HealthTopic>) {
+      std::vector<typename dds::Publisher<PubSubType>::Loan> loans;
+      while (loans.size() < kWarmLoans) {
+        auto loan = pub_.loan();
+        if (!loan) break;
+        std::memset(static_cast<void*>(&**loan), 0, sizeof(typename PubSubType::type));
+        loans.push_back(std::move(*loan));
+      }
+    }  // the loans are discarded
+  }
+
+ private:
+  static constexpr std::size_t kWarmLoans = 16;
+  dds::Publisher<PubSubType> pub_;
+};
+
+template <class PubSubType>
+Result<std::unique_ptr<Output>> make(const std::shared_ptr<dds::Participant>& p,
+                                     const std::string& topic, const wire::MsgTypeInfo& info) {
+  auto pub = dds::Publisher<PubSubType>::create(p, topic, std::string(info.writer_profile));
+  if (!pub) return pub.error();
+  return std::unique_ptr<Output>(new TypedOutput<PubSubType>(std::move(pub.value())));
+}
+
+Result<std::unique_ptr<Output>> make_output(const std::shared_ptr<dds::Participant>& p,
+                                            const std::string& topic, wire::MsgType type) {
+  const wire::MsgTypeInfo& info = wire::msg_type_info(type);
+  switch (type) {
+    case wire::MsgType::kImage:
+      return make<wire::ImageTopic>(p, topic, info);
+    case wire::MsgType::kEventPacket:
+      return make<wire::EventPacketTopic>(p, topic, info);
+    case wire::MsgType::kTriggerPacket:
+      return make<wire::TriggerPacketTopic>(p, topic, info);
+    case wire::MsgType::kDetectionList:
+      return make<wire::DetectionsTopic>(p, topic, info);
+    case wire::MsgType::kFusedObjectList:
+      return make<wire::FusedObjectsTopic>(p, topic, info);
+    case wire::MsgType::kExtrinsic:
+      return make<wire::ExtrinsicTopic>(p, topic, info);
+    case wire::MsgType::kHealth:
+      return make<wire::HealthTopic>(p, topic, info);
+  }
+  return Error{"unknown message type"};
+}
+
+double seconds(Nanoseconds d) { return std::chrono::duration<double>(d).count(); }
+
+/// @brief The replay's outputs, by channel id.
+struct Outputs {
+  std::map<std::uint16_t, std::unique_ptr<Output>> by_channel;
+  std::map<std::uint16_t, std::string> recorded_topic;
+};
+
+Result<Outputs> make_outputs(const ReplayOptions& o, const io::mcap::FileInfo& info,
+                             const std::shared_ptr<dds::Participant>& participant,
+                             ReplayStats& stats) {
+  Outputs out;
+  for (const auto& [id, ch] : info.channels) {
+    const std::string& topic = ch.channel.topic;
+    if (!o.topics.empty() && !o.topics.contains(topic)) continue;
+    const auto schema = info.schemas.find(ch.channel.schema_id);
+    const auto type = schema == info.schemas.end() || ch.channel.message_encoding != "cdr"
+                          ? std::nullopt
+                          : wire::msg_type_from_name(schema->second.name);
+    if (!type) {
+      ++stats.skipped_channels;
+      continue;
+    }
+    const auto remapped = o.remap.find(topic);
+    const std::string published = remapped == o.remap.end() ? topic : remapped->second;
+    auto output = make_output(participant, published, *type);
+    if (!output) return Error{topic + ": " + output.error().message};
+    out.by_channel[id] = std::move(output.value());
+    out.recorded_topic[id] = topic;
+    stats.topics[topic] = {topic, published, std::string(wire::msg_type_info(*type).name), 0, 0};
+  }
+  for (const std::string& t : o.topics) {
+    if (!stats.topics.contains(t)) {
+      return Error{o.file.string() + ": no replayable channel '" + t + "' in the recording"};
+    }
+  }
+  return out;
+}
+
+void wait_for_subscribers(const ReplayOptions& o, const Outputs& outs,
+                          const std::function<bool()>& stop) {
+  const auto until = SteadyClock::now() + o.wait_for_subscribers;
+  while (SteadyClock::now() < until && !stop()) {
+    bool all = true;
+    for (const auto& [id, out] : outs.by_channel) all = all && out->matched() > 0;
+    if (all) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+}
+
+}  // namespace
+
+Result<ReplayStats> replay(const ReplayOptions& o, const std::function<bool()>& stop,
+                           const ReplayProgress& progress) {
+  auto reader = io::mcap::Reader::open(o.file);
+  if (!reader) return reader.error();
+  const io::mcap::FileInfo& info = reader->info();
+  ReplayStats stats;
+  if (!info.start) return stats;  // no message at all
+  io::mcap::ReadOptions ro;
+  ro.topics = o.topics;
+  ro.start = *info.start + o.start;
+  if (o.duration) ro.end = *ro.start + *o.duration;
+  const Timestamp last = ro.end ? std::min(*ro.end, *info.end) : *info.end;
+  stats.recorded_s = std::max(0.0, seconds(last - *ro.start));
+
+  dds::clean_stale_shared_memory();
+  auto participant =
+      dds::Participant::create({o.domain, o.profiles, o.participant_profile, "evfuse-replay"});
+  if (!participant) return participant.error();
+  auto outs = make_outputs(o, info, participant.value(), stats);
+  if (!outs) return outs.error();
+  for (const auto& [id, out] : outs->by_channel) out->warm();
+  wait_for_subscribers(o, outs.value(), stop);
+
+  const auto wall0 = SteadyClock::now();
+  std::uint64_t messages = 0;
+  for (;;) {
+    SteadyClock::time_point pass0;  // at the first message, once its chunk is decompressed
+    std::optional<Timestamp> first;
+    auto on_message = [&](const io::mcap::MessageRecord& m) {
+      if (stop()) {
+        stats.stopped = true;
+        return false;
+      }
+      const auto out = outs->by_channel.find(m.channel->id);
+      if (out == outs->by_channel.end()) return true;
+      if (!first) {
+        first = m.log_time;
+        pass0 = SteadyClock::now();
+      }
+      if (o.rate > 0) {
+        const auto due = pass0 + std::chrono::duration_cast<SteadyClock::duration>(
+                                     (m.log_time - *first) / o.rate);
+        std::this_thread::sleep_until(due);
+        stats.max_lateness_ms =
+            std::max(stats.max_lateness_ms,
+                     std::chrono::duration<double, std::milli>(SteadyClock::now() - due).count());
+      }
+      TopicReplayStats& t = stats.topics[outs->recorded_topic[m.channel->id]];
+      if (out->second->publish(m.data)) {
+        ++t.published;
+        ++stats.published;
+      } else {
+        ++t.failed;
+        ++stats.failed;
+      }
+      if (progress && (++messages % 64) == 0) {
+        progress(seconds(m.log_time - *ro.start), stats.recorded_s, messages);
+      }
+      return true;
+    };
+    auto read = reader->read(ro, on_message);
+    if (!read) return read.error();
+    stats.corrupt_chunks += read->corrupt_chunks;
+    if (stats.stopped) break;
+    ++stats.loops;
+    if (progress) progress(stats.recorded_s, stats.recorded_s, messages);
+    if (!o.loop || stop() || stats.published + stats.failed == 0) break;
+  }
+  stats.wall_s = seconds(SteadyClock::now() - wall0);
+  return stats;
+}
+
+}  // namespace evfuse::playback
