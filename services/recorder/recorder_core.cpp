@@ -8,7 +8,8 @@ namespace evfuse::recorder {
 
 namespace {
 
-/// @brief Buffers kept for reuse at most (their memory stays allocated between samples).
+/// @brief Buffers kept for reuse at most (their memory stays allocated between samples); their
+/// capacity is bounded too, by a quarter of the queue bound.
 constexpr std::size_t kMaxFreeBuffers = 64;
 
 std::string utc_stamp(Timestamp t) {
@@ -67,13 +68,21 @@ std::vector<std::byte> RecorderCore::acquire() {
   if (free_.empty()) return {};
   std::vector<std::byte> b = std::move(free_.back());
   free_.pop_back();
+  free_bytes_ -= b.capacity();
   b.clear();
   return b;
 }
 
 void RecorderCore::recycle(std::vector<std::byte>&& buffer) {
   std::lock_guard lock(mutex_);
-  if (free_.size() < kMaxFreeBuffers) free_.push_back(std::move(buffer));
+  keep_locked(std::move(buffer));
+}
+
+void RecorderCore::keep_locked(std::vector<std::byte>&& buffer) {
+  if (free_.size() >= kMaxFreeBuffers || free_bytes_ + buffer.capacity() > p_.queue_bytes / 4)
+    return;
+  free_bytes_ += buffer.capacity();
+  free_.push_back(std::move(buffer));
 }
 
 bool RecorderCore::push(Sample&& sample) {
@@ -89,7 +98,7 @@ bool RecorderCore::push(Sample&& sample) {
   if (queued_bytes_ + size > p_.queue_bytes && !queue_.empty()) {
     ++c.dropped_queue;
     ++stats_.dropped;
-    if (free_.size() < kMaxFreeBuffers) free_.push_back(std::move(sample.bytes));
+    keep_locked(std::move(sample.bytes));
     return false;
   }
   queued_bytes_ += size;
@@ -141,6 +150,8 @@ void RecorderCore::writer_loop() {
 }
 
 Status RecorderCore::open_file(std::size_t index) {
+  // Never overwrite: a restarted recorder (systemd, a second run) takes the next free number.
+  while (std::filesystem::exists(file_name(p_, start_, index))) ++index;
   const std::filesystem::path path = file_name(p_, start_, index);
   auto w = io::mcap::Writer::open(path, p_.writer);
   if (!w) return w.error();

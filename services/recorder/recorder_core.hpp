@@ -36,7 +36,8 @@ struct OutputParams {
 
 /// @brief The name of file number `index` (0, 1, ...) of a recording started at `start`:
 /// `path` itself, with `_<UTC start>` when timestamped and, from the second file on,
-/// `_<index, 3 digits>` before the extension (evfuse.mcap, evfuse_001.mcap, ...).
+/// `_<index, 3 digits>` before the extension (evfuse.mcap, evfuse_001.mcap, ...). The recorder
+/// never overwrites a file: it takes the next free number.
 std::filesystem::path file_name(const OutputParams& p, Timestamp start, std::size_t index);
 
 /// @brief One channel: a topic and its schema.
@@ -116,6 +117,7 @@ class RecorderCore {
   Status open_file(std::size_t index);
   Status rotate_if_due(const Sample& s);
   void recycle(std::vector<std::byte>&& buffer);
+  void keep_locked(std::vector<std::byte>&& buffer);  ///< into the free list, mutex_ held
 
   OutputParams p_;
   std::vector<ChannelSpec> specs_;
@@ -126,6 +128,7 @@ class RecorderCore {
   std::deque<Sample> queue_;
   std::uint64_t queued_bytes_ = 0;
   std::vector<std::vector<std::byte>> free_;
+  std::uint64_t free_bytes_ = 0;  ///< capacity held by free_
   bool stopping_ = false;
   RecorderStats stats_;
 

@@ -9,7 +9,8 @@ evfuse_add_test(test_fault_matrix SOURCES test_fault_matrix.cpp
                 LIBS evfuse_core evfuse_dds evfuse_wire nlohmann_json::nlohmann_json
                 LABELS integration TIMEOUT 7200)
 add_dependencies(test_fault_matrix evfuse-event_driver evfuse-event_frames evfuse-calibration
-                 evfuse-rgb_capture evfuse-motion evfuse-detector evfuse-health_monitor)
+                 evfuse-rgb_capture evfuse-motion evfuse-detector evfuse-health_monitor
+                 evfuse-recorder)
 evfuse_add_test(test_soak SOURCES test_soak.cpp
                 LIBS evfuse_core evfuse_dds evfuse_wire nlohmann_json::nlohmann_json
                 LABELS integration TIMEOUT 3600)

@@ -139,6 +139,17 @@ struct MatrixSetup {
                      "objects_topic: " + unique("objects"));
     return write("fusion", u, name);
   }
+  /// Records the event packets (a new file per start: the recorder never overwrites).
+  Service recorder() {
+    const std::string name = "fm-recorder-" + tag;
+    std::string r = common(read_text(kConfigDir + "/recorder.yaml"), "recorder", name);
+    r = replace_once(r, "topics: []", "topics: [\"" + events + ":EventPacket\"]");
+    r = replace_once(r, "path: /var/lib/evfuse/recordings/evfuse.mcap",
+                     "path: " + (dir.path / "fm.mcap").string());
+    // The queue is memory by design: bounded small here, so the RSS check sees leaks only.
+    r = replace_once(r, "queue_bytes: 1073741824", "queue_bytes: 16777216  ");
+    return write("recorder", r, name);
+  }
   Service health_monitor() {
     const std::string name = "fm-health-" + tag;
     return write("health_monitor",

@@ -3,7 +3,7 @@
 //   rgb_capture -> detector (the shipped rgb model), rgb_capture -> blend (event_driver and
 //   event_frames at the RGB stamps beside it), detector -> fusion (rgb_capture at 25 fps beside it;
 //   no event detections: RGB-only objects), event_driver -> health_monitor (every service's
-//   evfuse/health).
+//   evfuse/health), event_driver -> recorder (the packets to MCAP).
 // Faults, one after another on the same pair: the consumer SIGSTOPped and continued, both pinned
 // to one core beside a busy loop (CPU starvation), a second instance of the consumer's name, the
 // consumer SIGKILLed and restarted, the producer SIGKILLed and restarted. Everything is judged
@@ -408,7 +408,8 @@ INSTANTIATE_TEST_SUITE_P(
              3,
              {&MatrixSetup::rgb_capture_25fps}},
         Pair{"event_driver -> health_monitor", &MatrixSetup::event_driver,
-             &MatrixSetup::health_monitor}),
+             &MatrixSetup::health_monitor},
+        Pair{"event_driver -> recorder", &MatrixSetup::event_driver, &MatrixSetup::recorder}),
     [](const ::testing::TestParamInfo<Pair>& i) {
       std::string n = i.param.label;
       for (char& ch : n) {

@@ -94,6 +94,43 @@ inline std::uint32_t crc32(const void* data, std::size_t size, std::uint32_t pre
   return ~c;
 }
 
+/// A linear map of the CRC register over GF(2): column i is the image of bit i.
+using CrcMatrix = std::array<std::uint32_t, 32>;
+
+inline std::uint32_t crc_apply(const CrcMatrix& m, std::uint32_t v) noexcept {
+  std::uint32_t r = 0;
+  for (std::size_t i = 0; v != 0; ++i, v >>= 1) {
+    if (v & 1u) r ^= m[i];
+  }
+  return r;
+}
+
+/// The register maps of 2^k zero bytes, k = 0..63 (each the square of the one before).
+inline const std::array<CrcMatrix, 64>& crc_zero_powers() {
+  static const std::array<CrcMatrix, 64> powers = [] {
+    std::array<CrcMatrix, 64> p{};
+    for (std::size_t i = 0; i < 32; ++i) {
+      const std::uint32_t c = 1u << i;
+      p[0][i] = (c >> 8) ^ kCrcTables[0][c & 0xFF];
+    }
+    for (std::size_t k = 1; k < 64; ++k) {
+      for (std::size_t i = 0; i < 32; ++i) p[k][i] = crc_apply(p[k - 1], p[k - 1][i]);
+    }
+    return p;
+  }();
+  return powers;
+}
+
+/// crc32 continued over `n` zero bytes, in O(log n): equal to crc32(zeros, n, prev).
+inline std::uint32_t crc32_zeros(std::uint32_t prev, std::uint64_t n) noexcept {
+  const auto& powers = crc_zero_powers();
+  std::uint32_t c = ~prev;
+  for (std::size_t k = 0; n != 0; ++k, n >>= 1) {
+    if (n & 1u) c = crc_apply(powers[k], c);
+  }
+  return ~c;
+}
+
 // ---------------------------------------------------------------------------------------------
 // A byte buffer that grows without zero-filling (the writer copies hundreds of MB/s through it).
 

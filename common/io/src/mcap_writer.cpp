@@ -120,11 +120,12 @@ struct Writer::Impl {
   int fd = -1;
   WriterStats* stats = nullptr;
   ZSTD_CCtx* cctx = nullptr;
-  ByteBuffer pending;  // small records not written yet (schemas, channels, the summary)
-  ByteBuffer chunk;    // records of the open chunk
-  ByteBuffer packed;   // the open chunk compressed
-  ByteBuffer head;     // the chunk record up to its records field
-  ByteBuffer tail;     // the message indexes after the chunk
+  ByteBuffer pending;           // small records not written yet (schemas, channels, the summary)
+  ByteBuffer chunk;             // records of the open chunk
+  std::uint32_t chunk_crc = 0;  // CRC32 of `chunk` so far (when options.chunk_crc)
+  ByteBuffer packed;            // the open chunk compressed
+  ByteBuffer head;              // the chunk record up to its records field
+  ByteBuffer tail;              // the message indexes after the chunk
   std::vector<Schema> schemas;
   std::vector<Channel> channels;
   std::vector<ChannelState> channel_state;
@@ -197,6 +198,12 @@ struct Writer::Impl {
     p += detail::kRecordPrefix + detail::kMessageFixed;
     if (!m.data.empty()) std::memcpy(p, m.data.data(), m.data.size());
     if (m.zero_padding != 0) std::memset(p + m.data.size(), 0, m.zero_padding);
+    if (options.chunk_crc) {  // running CRC: the zero tail costs O(log n), not a pass over it
+      const std::size_t head_and_data = record - m.zero_padding;
+      chunk_crc = detail::crc32(p - detail::kRecordPrefix - detail::kMessageFixed, head_and_data,
+                                chunk_crc);
+      chunk_crc = detail::crc32_zeros(chunk_crc, m.zero_padding);
+    }
 
     ChannelState& cs = channel_state[m.channel_id];
     if (cs.index.empty()) chunk_channels.push_back(m.channel_id);
@@ -260,7 +267,7 @@ struct Writer::Impl {
 
   Status close_chunk() {
     if (chunk.empty()) return {};
-    const std::uint32_t crc = options.chunk_crc ? detail::crc32(chunk.data(), chunk.size()) : 0;
+    const std::uint32_t crc = options.chunk_crc ? chunk_crc : 0;
     auto records = pack_chunk();
     if (!records.ok()) return records.error();
     put_chunk_head(*records, crc);
@@ -283,6 +290,7 @@ struct Writer::Impl {
     for (const std::uint16_t id : chunk_channels) channel_state[id].index.clear();
     chunk_channels.clear();
     chunk.clear();
+    chunk_crc = 0;
     ++stats->chunks;
     return {};
   }

@@ -303,6 +303,39 @@ TEST_F(mcap, ZeroPaddingReadsBackAsZeros) {
   }
 }
 
+// The writer's running chunk CRC extends over zero tails in O(log n): the reader's CRC check
+// over the whole decompressed chunk must agree, for tails of every size class.
+TEST_F(mcap, ChunkCrcCoversZeroTailsOfEverySize) {
+  for (const Compression c : {Compression::kNone, Compression::kZstd}) {
+    const fs::path path = dir_ / "tails.mcap";
+    WriterOptions o;
+    o.compression = c;
+    o.chunk_size = 8u << 20;
+    auto w = Writer::open(path, o);
+    ASSERT_TRUE(w.ok());
+    const auto ch = (*w)->add_channel(0, "/t", "raw");
+    ASSERT_TRUE(ch.ok());
+    const std::vector<std::size_t> tails = {0, 1, 7, 8, 15, 16, 255, 1000, 65536, (1u << 20) + 3};
+    std::vector<std::byte> data(33, std::byte{0x5A});
+    for (const std::size_t t : tails) {
+      MessageView v;
+      v.channel_id = *ch;
+      v.data = data;
+      v.zero_padding = t;
+      ASSERT_TRUE((*w)->write(v).ok());
+    }
+    ASSERT_TRUE((*w)->close().ok());
+    auto reader = Reader::open(path);
+    ASSERT_TRUE(reader.ok());
+    const ReadAll all = read_all(*reader);
+    EXPECT_EQ(all.stats.corrupt_chunks, 0u);
+    ASSERT_EQ(all.msgs.size(), tails.size());
+    for (std::size_t i = 0; i < tails.size(); ++i) {
+      EXPECT_EQ(all.msgs[i].data.size(), 33 + tails[i]);
+    }
+  }
+}
+
 TEST_F(mcap, ByteLayoutOfATinyUncompressedFile) {
   const fs::path path = dir_ / "tiny.mcap";
   WriterOptions opt;
