@@ -1,45 +1,70 @@
 #!/usr/bin/env bash
 # @brief The main job on a fresh Debian 12 machine: installs the packages, builds, and runs the
-# pipeline that exists so far as separate processes over Fast DDS, on a real recording
-# (../shared/data/events, or EVFUSE_DEMO_RECORDING):
+# pipeline that exists so far as separate processes over Fast DDS, in stages:
+# 1. (optional) the event/RGB pipeline on a real recording (../shared/data/events/
+#    gen3_640x480.evt2.raw, or EVFUSE_DEMO_RECORDING) and a real video (opencv-doc's vtest.avi, or
+#    EVFUSE_DEMO_VIDEO); checked before the build: a fresh clone has no ../shared, so when the
+#    default recording is missing (or EVFUSE_DEMO_NO_REAL=1) this stage alone is skipped and every
+#    other stage runs on generated data; a set EVFUSE_DEMO_RECORDING that is missing is an error:
 #   evfuse-event_driver  replays the recording in a loop at real time -> evfuse/events/packets
 #   evfuse-event_frames  spatiotemporal filter (E = 30), 5 ms frames at 50 Hz -> evfuse/events/frame
-#   evfuse-rgb_capture   replays a real fixed-camera video (opencv-doc's vtest.avi, or
-#                        EVFUSE_DEMO_VIDEO) in a loop at its rate -> evfuse/rgb/image
+#   evfuse-rgb_capture   replays the video in a loop at its rate -> evfuse/rgb/image
 #   evfuse-motion        camera-shake rejection + two-frame motion masks -> evfuse/rgb/motion
-#   evfuse-health_monitor  evfuse/health of every process -> status table + health.jsonl
-# then targetless calibration on a simulated day scene with a known transform (evfuse simulate):
+#   evfuse-health_monitor  evfuse/health of every process (all stages) -> status table + health.jsonl
+# 2. targetless calibration on a simulated day scene with a known transform (evfuse simulate):
 #   evfuse-rgb_capture + evfuse-event_driver replay it with a shared start at quarter speed,
 #   evfuse-calibration calibrates from the traffic -> evfuse/calibration/extrinsic (+ a YAML that
-#   evfuse calibrate --eval scores against the ground truth), evfuse-event_frames warps its
-#   frames into the RGB image with the published transform;
-#   frames into the RGB image with the published transform, at every RGB stamp; evfuse-motion
-#   (motion_sim) masks the RGB frames; evfuse-blend pairs RGB images and aligned event frames by
-#   stamp (Early Fusion, alpha 0.5) -> evfuse/fusion/blended;
-#   evfuse-detector@rgb (shipped rgb model), @eb (shipped eb model, on the aligned event frames)
-#   and @ef (the rgb model on the blends) detect objects over DDS -> evfuse/detections/{rgb,eb,ef};
+#   evfuse calibrate --eval scores against the ground truth: calibration_eval.json),
+#   evfuse-event_frames warps its frames into the RGB image with the published transform;
+# 3. fusion over DDS: a second replay of the scene, event frames aligned by the published
+#   transform at every RGB stamp; evfuse-motion (motion_sim) masks the RGB frames; evfuse-blend
+#   pairs RGB images and aligned event frames by stamp (Early Fusion, alpha 0.5) ->
+#   evfuse/fusion/blended; evfuse-detector@rgb (shipped rgb model), @eb (shipped eb model, on the
+#   aligned event frames) and @ef (the rgb model on the blends) -> evfuse/detections/{rgb,eb,ef};
 #   evfuse-fusion pairs detections and masks by stamp and runs STLF -> evfuse/fusion/objects;
-# then, offline with the services' code: evfuse detect (rgb, eb), evfuse motion, evfuse fuse (SLF,
-# STLF), evfuse eval (AP50 against the scene's labels) and evfuse viz (a side-by-side video),
-# then the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events; motion;
-# fusion).
-# Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; EVFUSE_DEMO_SECONDS=10)
+#   meanwhile evfuse-recorder records every evfuse topic to demo.mcap (+ recorder_report.json)
+#   and evfuse listen (the traffic-control-center consumer, over UDP) receives the fused objects
+#   -> fused_objects_live.json (OpenLABEL) + listen.jsonl (JSON lines, rate and latency summary);
+#   then evfuse mcap info on the recording and evfuse mcap export of its fused objects
+#   (export_objects/);
+# 4. offline with the services' code: evfuse detect (rgb, eb), evfuse motion, evfuse fuse (SLF,
+#   STLF), evfuse eval (AP50 against the scene's labels -> eval.md) and evfuse viz (a side-by-side
+#   video fused_stlf.avi);
+# 5. the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events, on the
+#   real recordings of ../shared/data/events or else the simulated scene's events; motion; fusion);
+# and ends with "== summary": the key figures, one per line, with the files they come from.
+# Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; outputs in EVFUSE_DEMO_OUT,
+#   default demo-out; EVFUSE_DEMO_SECONDS=10: length of stage 1; EVFUSE_DEMO_NO_REAL=1: skip stage
+#   1 as if the recording were missing, e.g. to test a fresh clone's path)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
 BUILD_DIR=${1:-build-demo}
 OUT=${EVFUSE_DEMO_OUT:-$ROOT/demo-out}
 SECONDS_TO_RUN=${EVFUSE_DEMO_SECONDS:-10}
-RECORDING=${EVFUSE_DEMO_RECORDING:-$ROOT/../shared/data/events/gen3_640x480.evt2.raw}
+DEFAULT_RECORDING=$ROOT/../shared/data/events/gen3_640x480.evt2.raw
+RECORDING=${EVFUSE_DEMO_RECORDING:-$DEFAULT_RECORDING}
 VIDEO=${EVFUSE_DEMO_VIDEO:-/usr/share/doc/opencv-doc/examples/data/vtest.avi}
 VIDEO_W=${EVFUSE_DEMO_VIDEO_WIDTH:-768}   # the motion service checks the frame size
 VIDEO_H=${EVFUSE_DEMO_VIDEO_HEIGHT:-576}
 
 ./deploy/install-deps.sh
+# The real recording is optional (a fresh clone has no ../shared): checked before the build.
+REAL=1
+if [ "${EVFUSE_DEMO_NO_REAL:-0}" = 1 ]; then
+  REAL=0
+  echo "run-demo: skipping the real-recording stage (EVFUSE_DEMO_NO_REAL=1); the other stages run on generated data"
+elif [ -n "${EVFUSE_DEMO_RECORDING:-}" ]; then
+  [ -f "$RECORDING" ] || { echo "run-demo: EVFUSE_DEMO_RECORDING not found: $RECORDING" >&2; exit 1; }
+elif [ ! -f "$RECORDING" ]; then
+  REAL=0
+  echo "run-demo: skipping the real-recording stage: $RECORDING not found (no ../shared data; set EVFUSE_DEMO_RECORDING); the other stages run on generated data"
+fi
+if [ "$REAL" = 1 ] && [ ! -f "$VIDEO" ]; then
+  echo "run-demo: video not found: $VIDEO (apt-get install opencv-doc)" >&2; exit 1
+fi
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVFUSE_BUILD_TESTS=OFF > /dev/null
 cmake --build "$BUILD_DIR" -j "$(nproc)"
-[ -f "$RECORDING" ] || { echo "run-demo: recording not found: $RECORDING" >&2; exit 1; }
-[ -f "$VIDEO" ] || { echo "run-demo: video not found: $VIDEO (apt-get install opencv-doc)" >&2; exit 1; }
 mkdir -p "$OUT"
 
 # Demo configs: the defaults of deploy/config with absolute paths and demo outputs.
@@ -104,12 +129,17 @@ calibration_stage() {
   config blend -e "s|report_path: \"\"|report_path: \"$OUT/blend_report.json\"|"
   config fusion -e "s|class_map: ../models/|class_map: $ROOT/deploy/models/|" \
     -e "s|report_path: \"\"|report_path: \"$OUT/fusion_report.json\"|"
+  config recorder -e "s|  path: /var/lib/evfuse/recordings/evfuse.mcap|  path: $OUT/demo.mcap|" \
+    -e "s|timestamped: true |timestamped: false|" \
+    -e "s|report_path: \"\"|report_path: \"$OUT/recorder_report.json\"|"
   local instance
   for instance in rgb eb ef; do
     config "detector_$instance" -e "s|model: ../models/|model: $ROOT/deploy/models/|" \
       -e "s|report_path: \"\"|report_path: \"$OUT/detector_${instance}_report.json\"|"
   done
-  rm -f "$result" "$OUT/rgb_capture_sim.log" "$OUT/event_driver_sim.log"
+  rm -f "$result" "$OUT/rgb_capture_sim.log" "$OUT/event_driver_sim.log" "$OUT/demo.mcap" \
+    "$OUT/recorder_report.json" "$OUT/fused_objects_live.json" "$OUT/listen.jsonl"
+  rm -rf "$OUT/export_objects"
   "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames_aligned.yaml" 2> "$OUT/event_frames_aligned.log" &
   pids+=($!)
   "$BIN/calibration/evfuse-calibration" -c "$OUT/calibration.yaml" 2> "$OUT/calibration.log" &
@@ -126,8 +156,16 @@ calibration_stage() {
     "$BIN/${name#*:}/evfuse-${name#*:}" -c "$OUT/${name%%:*}.yaml" 2> "$OUT/${name%%:*}.log" &
     pids+=($!)
   done
+  # Meanwhile: the recorder (every evfuse topic -> demo.mcap) and the TCC consumer (over UDP).
+  "$BIN/recorder/evfuse-recorder" -c "$OUT/recorder.yaml" 2> "$OUT/recorder.log" &
+  pids+=($!)
+  "$BUILD_DIR/tools/evfuse" listen --topics evfuse/fusion/objects:FusedObjectList \
+    --profiles "$ROOT/deploy/dds/evfuse_profiles.xml" --openlabel "$OUT/fused_objects_live.json" \
+    --json -q > "$OUT/listen.jsonl" 2> "$OUT/listen.log" &
+  pids+=($!)
   sim_replay_configs "$(python3 -c 'import time; print(f"{time.time() + 8:.3f}")')"
-  echo "== fusion over DDS: replaying the scene again; motion, blend, detector@rgb/eb/ef, fusion (STLF)"
+  echo "== fusion over DDS: replaying the scene again; motion, blend, detector@rgb/eb/ef, fusion (STLF);"
+  echo "   evfuse-recorder records every topic, evfuse listen receives the fused objects over UDP"
   replay_sim ""
   sleep 1
   kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
@@ -137,8 +175,9 @@ calibration_stage() {
     echo "run-demo: no calibration was published (see $OUT/calibration.log)" >&2
     return 1
   fi
-  echo "calibration vs ground truth: $("$BUILD_DIR/tools/evfuse" calibrate --out "$result" \
-    --eval "$sim/calibration_gt.yaml" --json)"
+  "$BUILD_DIR/tools/evfuse" calibrate --out "$result" --eval "$sim/calibration_gt.yaml" --json \
+    > "$OUT/calibration_eval.json"
+  echo "calibration vs ground truth: $(cat "$OUT/calibration_eval.json")"
   echo "event_frames (aligned) report: $(tr -d ' \n' < "$OUT/event_frames_aligned_report.json")"
   grep -E "\] calibration +(running|degraded)" "$OUT/health_monitor.log" | tail -n 1 || true
   local report
@@ -146,6 +185,28 @@ calibration_stage() {
     echo "$report report: $(python3 -c 'import json, sys; print(json.dumps(json.load(open(sys.argv[1])), separators=(",", ":")))' "$OUT/${report}_report.json")"
   done
   grep -E "\] (detector_(rgb|eb|ef)|blend|fusion) " "$OUT/health_monitor.log" | tail -n 5 || true
+  echo "== recording (evfuse-recorder -> $OUT/demo.mcap)"
+  python3 -c 'import json, sys
+r = json.load(open(sys.argv[1]))
+print("files %s, %.1f MB (%.1f MB payload) in %.1f s, %.2f MB/s, dropped %d, write_error %s" % (
+    " ".join(r["files"]), r["file_bytes"] / 1e6, r["payload_bytes"] / 1e6, r["seconds"],
+    r["file_mb_per_s"], r["dropped"], r["write_error"] or "none"))
+for t, c in sorted(r["channels"].items()):
+    print("  %-30s received %6d  written %6d  dropped %d" % (t, c["received"], c["written"],
+          c["dropped_queue"] + c["dropped_source"] + c["dropped_write"]))' "$OUT/recorder_report.json"
+  "$BUILD_DIR/tools/evfuse" mcap info "$OUT/demo.mcap"
+  echo "== evfuse listen (fused objects over UDP -> $OUT/fused_objects_live.json, $OUT/listen.jsonl)"
+  tail -n 1 "$OUT/listen.jsonl" | python3 -c 'import json, sys
+s = json.load(sys.stdin); t = s["topics"]["evfuse/fusion/objects"]
+print("fused object lists received %d (%d OpenLABEL frames) in %.1f s, %.1f Hz, latency p50 %.2f ms,"
+      " p99 %.2f ms" % (t["received"], s["openlabel_frames"], s["seconds"], t["rate_hz"],
+                        t["latency_p50_ms"], t["latency_p99_ms"]))'
+  echo "== evfuse mcap export: evfuse/fusion/objects -> $OUT/export_objects"
+  "$BUILD_DIR/tools/evfuse" mcap export "$OUT/demo.mcap" --topic evfuse/fusion/objects \
+    --out "$OUT/export_objects" --json > "$OUT/export_objects.json"
+  python3 -c 'import json, sys; r = json.load(open(sys.argv[1]))
+print("exported %d messages (%s, errors %d): %s" % (r["messages"], r["format"], r["errors"],
+                                                    " ".join(r["files"])))' "$OUT/export_objects.json"
   echo "== detection: evfuse detect (the services' code path) on the scene's RGB frames, evfuse eval"
   "$BUILD_DIR/tools/evfuse" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
     --timestamps "$sim/rgb_timestamps.csv" \
@@ -166,7 +227,8 @@ calibration_stage() {
     --layout side --out "$OUT/fused_stlf.avi" --quiet
   "$ev" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb.json" \
     --pred "eb=$OUT/detections_eb.json" --pred "slf=$OUT/fused_slf.json" \
-    --pred "stlf=$OUT/fused_stlf.json" --by scenario --plots "$OUT/eval_plots" | sed -n '1,40p'
+    --pred "stlf=$OUT/fused_stlf.json" --by scenario --plots "$OUT/eval_plots" > "$OUT/eval.md"
+  sed -n '1,40p' "$OUT/eval.md"
   echo "STLF drawn side by side (green both, blue RGB only, red events only): $OUT/fused_stlf.avi"
 }
 
@@ -181,33 +243,40 @@ BIN=$BUILD_DIR/services
 rm -f "$OUT/health.jsonl"
 "$BIN/health_monitor/evfuse-health_monitor" -c "$OUT/health_monitor.yaml" 2> "$OUT/health_monitor.log" &
 monitor_pid=$!
-"$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames.yaml" 2> "$OUT/event_frames.log" &
-pids+=($!)
-"$BIN/motion/evfuse-motion" -c "$OUT/motion.yaml" 2> "$OUT/motion.log" &
-pids+=($!)
-"$BIN/rgb_capture/evfuse-rgb_capture" -c "$OUT/rgb_capture.yaml" 2> "$OUT/rgb_capture.log" &
-pids+=($!)
-echo "== event pipeline: replaying $(basename "$RECORDING") in a loop for ${SECONDS_TO_RUN} s"
-echo "== RGB pipeline: replaying $(basename "$VIDEO") (${VIDEO_W}x${VIDEO_H}) in a loop"
-"$BIN/event_driver/evfuse-event_driver" -c "$OUT/event_driver.yaml" --run-for "$SECONDS_TO_RUN" \
-  2> "$OUT/event_driver.log"
-sleep 1
-kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
-tail -n 1 "$OUT/event_driver.log"
-tail -n 2 "$OUT/event_frames.log" | head -n 1
-echo "event_frames report: $(tr -d ' \n' < "$OUT/event_frames_report.json")"
-echo "rgb_capture report: $(tr -d ' \n' < "$OUT/rgb_capture_report.json")"
-echo "motion report: $(tr -d ' \n' < "$OUT/motion_report.json")"
-echo "== health table (health_monitor)"
-grep -E "event_driver|event_frames|rgb_capture|motion" "$OUT/health_monitor.log" | tail -n 4
+if [ "$REAL" = 1 ]; then
+  "$BIN/event_frames/evfuse-event_frames" -c "$OUT/event_frames.yaml" 2> "$OUT/event_frames.log" &
+  pids+=($!)
+  "$BIN/motion/evfuse-motion" -c "$OUT/motion.yaml" 2> "$OUT/motion.log" &
+  pids+=($!)
+  "$BIN/rgb_capture/evfuse-rgb_capture" -c "$OUT/rgb_capture.yaml" 2> "$OUT/rgb_capture.log" &
+  pids+=($!)
+  echo "== event pipeline: replaying $(basename "$RECORDING") in a loop for ${SECONDS_TO_RUN} s"
+  echo "== RGB pipeline: replaying $(basename "$VIDEO") (${VIDEO_W}x${VIDEO_H}) in a loop"
+  "$BIN/event_driver/evfuse-event_driver" -c "$OUT/event_driver.yaml" --run-for "$SECONDS_TO_RUN" \
+    2> "$OUT/event_driver.log"
+  sleep 1
+  kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
+  tail -n 1 "$OUT/event_driver.log"
+  tail -n 2 "$OUT/event_frames.log" | head -n 1
+  echo "event_frames report: $(tr -d ' \n' < "$OUT/event_frames_report.json")"
+  echo "rgb_capture report: $(tr -d ' \n' < "$OUT/rgb_capture_report.json")"
+  echo "motion report: $(tr -d ' \n' < "$OUT/motion_report.json")"
+  echo "== health table (health_monitor)"
+  grep -E "event_driver|event_frames|rgb_capture|motion" "$OUT/health_monitor.log" | tail -n 4
+fi
 
 calibration_stage
 kill -TERM "$monitor_pid"; wait "$monitor_pid" || true
 
 echo "== evfuse bench dds (separate publisher and subscriber processes)"
 "$BUILD_DIR/tools/evfuse" bench dds --json --frames 250 --packets 2000 > "$OUT/bench_dds.json"
-echo "== evfuse bench events (one core)"
-"$BUILD_DIR/tools/evfuse" bench events --json > "$OUT/bench_events.json"
+# The real recordings in ../shared/data/events by default; without them the simulated scene's.
+bench_recordings=() bench_note=
+if [ "$REAL" = 0 ] || [ ! -f "$DEFAULT_RECORDING" ]; then
+  bench_recordings=("$OUT/sim/events.raw") bench_note=", on the simulated scene's events"
+fi
+echo "== evfuse bench events (one core$bench_note)"
+"$BUILD_DIR/tools/evfuse" bench events --json "${bench_recordings[@]}" > "$OUT/bench_events.json"
 echo "== evfuse bench motion (one core, 1920x1200)"
 "$BUILD_DIR/tools/evfuse" bench motion --json > "$OUT/bench_motion.json"
 echo "== evfuse bench fusion (one core, 50 objects per camera)"
@@ -230,3 +299,40 @@ for r in json.load(open(f"{out}/bench_events.json"))["recordings"]:
           f"  chain {r['chain_mev_s']:5.1f} Mev/s")
 PY
 echo "== outputs in $OUT"
+
+# The key figures, one per line, with the files they come from.
+echo "== summary"
+py() { python3 -c "import json, sys; $1" "${@:2}"; }  # py CODE FILE...: CODE reads sys.argv[1:]
+echo "calibration vs ground truth: $(py 'e = json.load(open(sys.argv[1]))["eval"]
+print("mean %.3f px, rms %.3f px, max %.3f px over %d grid points" % (e["mean_px"], e["rms_px"],
+      e["max_px"], e["grid_points"]))' "$OUT/calibration_eval.json")  ($OUT/calibration_eval.json)"
+echo "fused objects live: $(py 'l = json.loads(open(sys.argv[1]).read().splitlines()[-1])
+o = json.load(open(sys.argv[2]))["openlabel"]; f = json.load(open(sys.argv[3]))
+print("%d lists received by evfuse listen (fusion published %d), %d objects in %d OpenLABEL frames"
+      " (fusion: %d objects)" % (l["topics"]["evfuse/fusion/objects"]["received"], f["published"],
+      sum(len(x.get("objects", {})) for x in o["frames"].values()), len(o["frames"]), f["objects"]))' \
+  "$OUT/listen.jsonl" "$OUT/fused_objects_live.json" "$OUT/fusion_report.json")  ($OUT/listen.jsonl, $OUT/fused_objects_live.json, $OUT/fusion_report.json)"
+echo "recording: $(py 'r = json.load(open(sys.argv[1])); i = json.load(open(sys.argv[2]))
+print("%.1f MB, %d messages on %d channels over %.1f s, %.2f MB/s, dropped %d (%s)" % (
+      r["file_bytes"] / 1e6, i["messages"], len(i["channels"]), i["duration_s"], r["file_mb_per_s"],
+      r["dropped"], ", ".join("%s %d" % (t, c["dropped_queue"] + c["dropped_source"] + c["dropped_write"])
+                             for t, c in sorted(r["channels"].items())
+                             if c["dropped_queue"] + c["dropped_source"] + c["dropped_write"]) or "none"))' \
+  "$OUT/recorder_report.json" <("$BUILD_DIR/tools/evfuse" mcap info "$OUT/demo.mcap" --json))  ($OUT/demo.mcap, $OUT/recorder_report.json)"
+echo "listen latency (capture to arrival, UDP): $(tail -n 1 "$OUT/listen.jsonl" | py 's = json.load(sys.stdin)
+t = s["topics"]["evfuse/fusion/objects"]
+print("p50 %.2f ms, p99 %.2f ms, max %.2f ms at %.1f Hz" % (t["latency_p50_ms"], t["latency_p99_ms"],
+      t["latency_max_ms"], t["rate_hz"]))')  ($OUT/listen.jsonl)"
+echo "exported fused objects: $(py 'print(json.load(open(sys.argv[1]))["messages"], "messages")' \
+  "$OUT/export_objects.json")  ($OUT/export_objects/)"
+py 'title = names = None
+for line in open(sys.argv[1]):
+    c = [x.strip().strip("*") for x in line.strip().strip("|").split("|")]
+    if line.startswith("**"): title = line.strip().strip("*")
+    elif c[0] == "Class": names = [x[:-3] for x in c if x.endswith(" AP")]
+    elif c[0] == "mAP": print("eval mAP (AP50, %s): %s  (%s)" % (title, ", ".join(
+        "%s %s" % (n, v) for n, v in zip(names, [x for x in c[1:] if x])), sys.argv[1]))' "$OUT/eval.md"
+echo "outputs: fused objects (OpenLABEL) $OUT/fused_objects_live.json, $OUT/fused_stlf.json"
+echo "outputs: annotated video $OUT/fused_stlf.avi"
+echo "outputs: eval table $OUT/eval.md (plots $OUT/eval_plots/)"
+echo "outputs: MCAP recording $OUT/demo.mcap (objects exported to $OUT/export_objects/)"

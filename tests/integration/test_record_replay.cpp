@@ -161,7 +161,7 @@ TEST(RecordReplay, ReplayedIntoASecondRecordingIsPayloadEqualWithTheSameTiming) 
   std::cout << "replay timing deviation from the recording: p50 " << p50 << " ms, p95 " << p95
             << " ms, max " << deviation_ms.back() << " ms; replay max lateness "
             << rep.value("max_lateness_ms", -1.0) << " ms\n";
-  EXPECT_LE(p50, 3.0);  // idle machine: ~1 ms (README); the suite runs two tests at once
+  EXPECT_LE(p50, 3.0);   // idle machine: ~1 ms (README); the suite runs two tests at once
   EXPECT_LE(p95, 15.0);  // a 6.9 MB image takes ~1 ms to publish
 }
 
