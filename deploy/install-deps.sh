@@ -12,13 +12,20 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev libsystemd-dev
   libopencv-dev libeigen3-dev libzstd-dev opencv-doc libnanoflann-dev
   libaravis-dev aravis-tools-cli libusb-1.0-0-dev
-  python3-onnx python3-yaml nodejs npm
+  python3-onnx python3-yaml
 )
 if [ "${1:-}" = "--train" ]; then
   PACKAGES+=(python3-torch python3-opencv)
 elif [ -n "${1:-}" ]; then
   echo "install-deps: unknown option '$1' (expected nothing or --train)" >&2
   exit 2
+fi
+
+# Node.js runs the independent MCAP readers of the tests (npm ci in tests/mcap_check). A machine
+# with its own Node.js (e.g. NodeSource's nodejs, which bundles npm and conflicts with Debian's
+# npm package) keeps it; otherwise Debian's nodejs and npm are installed.
+if ! command -v node > /dev/null || ! command -v npm > /dev/null; then
+  PACKAGES+=(nodejs npm)
 fi
 
 missing=()

@@ -11,12 +11,14 @@
 #   evfuse-rgb_capture   replays the video in a loop at its rate -> evfuse/rgb/image
 #   evfuse-motion        camera-shake rejection + two-frame motion masks -> evfuse/rgb/motion
 #   evfuse-health_monitor  evfuse/health of every process (all stages) -> status table + health.jsonl
-# 2. targetless calibration on a simulated day scene with a known transform (evfuse simulate):
+# 2. targetless calibration on a simulated day scene with a known transform (evfuse simulate;
+#   a night-dark scene of the same cameras is simulated too, for stage 3):
 #   evfuse-rgb_capture + evfuse-event_driver replay it with a shared start at quarter speed,
 #   evfuse-calibration calibrates from the traffic -> evfuse/calibration/extrinsic (+ a YAML that
 #   evfuse calibrate --eval scores against the ground truth: calibration_eval.json),
 #   evfuse-event_frames warps its frames into the RGB image with the published transform;
-# 3. fusion over DDS: a second replay of the scene, event frames aligned by the published
+# 3. fusion over DDS: a second replay of the day scene, then the night-dark scene, event frames
+#   aligned by the published
 #   transform at every RGB stamp; evfuse-motion (motion_sim) masks the RGB frames; evfuse-blend
 #   pairs RGB images and aligned event frames by stamp (Early Fusion, alpha 0.5) ->
 #   evfuse/fusion/blended; evfuse-detector@rgb (shipped rgb model), @eb (shipped eb model, on the
@@ -27,15 +29,17 @@
 #   -> fused_objects_live.json (OpenLABEL) + listen.jsonl (JSON lines, rate and latency summary);
 #   then evfuse mcap info on the recording and evfuse mcap export of its fused objects
 #   (export_objects/);
-# 4. offline with the services' code: evfuse detect (rgb, eb), evfuse motion, evfuse fuse (SLF,
-#   STLF), evfuse eval (AP50 against the scene's labels -> eval.md) and evfuse viz (a side-by-side
-#   video fused_stlf.avi);
+# 4. offline with the services' code, per scene: evfuse detect (rgb, eb), evfuse motion, evfuse
+#   fuse (SLF, STLF), evfuse eval (AP50 against the scene's labels -> eval.md, eval_night.md) and
+#   evfuse viz (side-by-side videos in the paper's colours: fused_stlf.avi, fused_stlf_night.avi);
 # 5. the benchmarks (evfuse bench dds: two processes, zero-copy vs UDP; bench events, on the
 #   real recordings of ../shared/data/events or else the simulated scene's events; motion; fusion);
 # and ends with "== summary": the key figures, one per line, with the files they come from.
 # Usage: deploy/run-demo.sh [BUILD_DIR]      (default: build-demo; outputs in EVFUSE_DEMO_OUT,
 #   default demo-out; EVFUSE_DEMO_SECONDS=10: length of stage 1; EVFUSE_DEMO_NO_REAL=1: skip stage
-#   1 as if the recording were missing, e.g. to test a fresh clone's path)
+#   1 as if the recording were missing, e.g. to test a fresh clone's path; EVFUSE_DEMO_QUICK=1:
+#   stages 2-4 only, as the test command runs it under CI; a BUILD_DIR that is already configured
+#   is built as it is, e.g. the tests' build)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -48,7 +52,9 @@ VIDEO=${EVFUSE_DEMO_VIDEO:-/usr/share/doc/opencv-doc/examples/data/vtest.avi}
 VIDEO_W=${EVFUSE_DEMO_VIDEO_WIDTH:-768}   # the motion service checks the frame size
 VIDEO_H=${EVFUSE_DEMO_VIDEO_HEIGHT:-576}
 
+QUICK=${EVFUSE_DEMO_QUICK:-0}
 ./deploy/install-deps.sh
+[ "$QUICK" = 1 ] && EVFUSE_DEMO_NO_REAL=1
 # The real recording is optional (a fresh clone has no ../shared): checked before the build.
 REAL=1
 if [ "${EVFUSE_DEMO_NO_REAL:-0}" = 1 ]; then
@@ -63,7 +69,11 @@ fi
 if [ "$REAL" = 1 ] && [ ! -f "$VIDEO" ]; then
   echo "run-demo: video not found: $VIDEO (apt-get install opencv-doc)" >&2; exit 1
 fi
-cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVFUSE_BUILD_TESTS=OFF > /dev/null
+if [ -f "$BUILD_DIR/CMakeCache.txt" ]; then  # an existing build (e.g. the tests' in CI): as it is
+  cmake -S . -B "$BUILD_DIR" > /dev/null
+else
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DEVFUSE_BUILD_TESTS=OFF > /dev/null
+fi
 cmake --build "$BUILD_DIR" -j "$(nproc)"
 mkdir -p "$OUT"
 
@@ -86,7 +96,7 @@ config motion -e "s|width: 1920 |width: $VIDEO_W |" -e "s|height: 1200|height: $
 # The replay configs of the simulated scene (rgb_capture_sim, event_driver_sim), quarter speed,
 # with a shared start at unix time $1 (both processes stamp the same instant alike).
 sim_replay_configs() {
-  local sim=$OUT/sim start_at=$1
+  local sim=$SIM start_at=$1
   config_as rgb_capture rgb_capture_sim -e "s|^source: aravis|source: files|" \
     -e "s|  path: \"\"|  path: $sim/rgb|" -e "s|timestamps_csv: \"\"|timestamps_csv: $sim/rgb_timestamps.csv|" \
     -e "s|speed: 1.0|speed: 0.25|" -e "s|wait_for_subscribers_s: 0 |wait_for_subscribers_s: 30 |" \
@@ -113,9 +123,12 @@ replay_sim() {
 # Targetless calibration over DDS on a simulated recording (4.5 s, 960x600 RGB at 25 fps).
 calibration_stage() {
   local sim=$OUT/sim result=$OUT/calibration_result.yaml
-  echo "== calibration: simulating a day scene with a known transform (evfuse simulate)"
+  SIM=$sim
+  echo "== calibration: simulating a day and a night-dark scene with a known transform (evfuse simulate)"
   "$BUILD_DIR/tools/evfuse" simulate --out "$sim" --seconds 4.5 --seed 1001 --rgb-size 960x600 --rgb-fps 25 \
     --quiet
+  "$BUILD_DIR/tools/evfuse" simulate --out "$OUT/sim_night" --seconds 4.5 --seed 1001 --scene night-dark \
+    --rgb-size 960x600 --rgb-fps 25 --quiet
   sim_replay_configs "$(python3 -c 'import time; print(f"{time.time() + 8:.3f}")')"
   config calibration \
     -e "s|config: calibration_algorithm.yaml|config: $ROOT/deploy/config/calibration_algorithm.yaml|" \
@@ -164,9 +177,14 @@ calibration_stage() {
     --json -q > "$OUT/listen.jsonl" 2> "$OUT/listen.log" &
   pids+=($!)
   sim_replay_configs "$(python3 -c 'import time; print(f"{time.time() + 8:.3f}")')"
-  echo "== fusion over DDS: replaying the scene again; motion, blend, detector@rgb/eb/ef, fusion (STLF);"
+  echo "== fusion over DDS: replaying the day scene again; motion, blend, detector@rgb/eb/ef, fusion (STLF);"
   echo "   evfuse-recorder records every topic, evfuse listen receives the fused objects over UDP"
   replay_sim ""
+  SIM=$OUT/sim_night
+  sim_replay_configs "$(python3 -c 'import time; print(f"{time.time() + 3:.3f}")')"
+  echo "== fusion over DDS: replaying the night-dark scene (same cameras, same calibration) into the same services"
+  replay_sim ""
+  SIM=$sim
   sleep 1
   kill -TERM "${pids[@]}"; wait "${pids[@]}" || true; pids=()
   grep -E "calibration published|not published" "$OUT/calibration.log" | sed 's/^.*\] //' || true
@@ -207,30 +225,36 @@ print("fused object lists received %d (%d OpenLABEL frames) in %.1f s, %.1f Hz, 
   python3 -c 'import json, sys; r = json.load(open(sys.argv[1]))
 print("exported %d messages (%s, errors %d): %s" % (r["messages"], r["format"], r["errors"],
                                                     " ".join(r["files"])))' "$OUT/export_objects.json"
-  echo "== detection: evfuse detect (the services' code path) on the scene's RGB frames, evfuse eval"
-  "$BUILD_DIR/tools/evfuse" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
-    --timestamps "$sim/rgb_timestamps.csv" \
-    --out "$OUT/detections_rgb.json" --draw "$OUT/detections_rgb" --quiet
-  echo "== fusion offline: evfuse frames + detect (eb), motion, fuse (SLF, STLF), eval, viz"
-  local ev=$BUILD_DIR/tools/evfuse
-  "$ev" frames --events "$sim/events.raw" --rgb-timestamps "$sim/rgb_timestamps.csv" \
-    --calibration "$sim/calibration_gt.yaml" --rgb-size 960x600 --out "$OUT/eb_frames" --quiet
-  "$ev" detect --model "$ROOT/deploy/models/eb.onnx" --config "$ROOT/deploy/config/detector_eb.yaml" \
-    --images "$OUT/eb_frames" --timestamps "$sim/rgb_timestamps.csv" --out "$OUT/detections_eb.json" --quiet
-  "$ev" motion --images "$sim/rgb" --out "$OUT/motion_masks" --quiet
-  local method
-  for method in slf stlf; do
-    "$ev" fuse --method "$method" --rgb "$OUT/detections_rgb.json" --eb "$OUT/detections_eb.json" \
-      --motion "$OUT/motion_masks" --out "$OUT/fused_$method.json"
-  done
-  "$ev" viz --rgb-images "$sim/rgb" --events-images "$OUT/eb_frames" --objects "$OUT/fused_stlf.json" \
-    --layout side --out "$OUT/fused_stlf.avi" --quiet
-  "$ev" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb.json" \
-    --pred "eb=$OUT/detections_eb.json" --pred "slf=$OUT/fused_slf.json" \
-    --pred "stlf=$OUT/fused_stlf.json" --by scenario --plots "$OUT/eval_plots" > "$OUT/eval.md"
-  sed -n '1,40p' "$OUT/eval.md"
-  echo "STLF drawn side by side (green both, blue RGB only, red events only): $OUT/fused_stlf.avi"
+  offline_scene day "$sim" ""
+  offline_scene night-dark "$OUT/sim_night" "_night"
 }
+
+# Offline with the services' code on one scene: $1 name, $2 simulation folder, $3 output suffix.
+offline_scene() {
+  local scene=$1 sim=$2 x=$3 ev=$BUILD_DIR/tools/evfuse method
+  echo "== $scene, offline: evfuse detect (rgb, eb), frames, motion, fuse (SLF, STLF), eval, viz"
+  "$ev" detect --model "$ROOT/deploy/models/rgb.onnx" --images "$sim/rgb" \
+    --timestamps "$sim/rgb_timestamps.csv" --out "$OUT/detections_rgb$x.json" \
+    --draw "$OUT/detections_rgb$x" --quiet
+  "$ev" frames --events "$sim/events.raw" --rgb-timestamps "$sim/rgb_timestamps.csv" \
+    --calibration "$sim/calibration_gt.yaml" --rgb-size 960x600 --out "$OUT/eb_frames$x" --quiet
+  "$ev" detect --model "$ROOT/deploy/models/eb.onnx" --config "$ROOT/deploy/config/detector_eb.yaml" \
+    --images "$OUT/eb_frames$x" --timestamps "$sim/rgb_timestamps.csv" \
+    --out "$OUT/detections_eb$x.json" --quiet
+  "$ev" motion --images "$sim/rgb" --out "$OUT/motion_masks$x" --quiet
+  for method in slf stlf; do
+    "$ev" fuse --method "$method" --rgb "$OUT/detections_rgb$x.json" --eb "$OUT/detections_eb$x.json" \
+      --motion "$OUT/motion_masks$x" --out "$OUT/fused_$method$x.json"
+  done
+  "$ev" viz --rgb-images "$sim/rgb" --events-images "$OUT/eb_frames$x" \
+    --objects "$OUT/fused_stlf$x.json" --layout side --out "$OUT/fused_stlf$x.avi" --quiet
+  "$ev" eval --gt "$sim/labels_rgb.json" --pred "rgb=$OUT/detections_rgb$x.json" \
+    --pred "eb=$OUT/detections_eb$x.json" --pred "slf=$OUT/fused_slf$x.json" \
+    --pred "stlf=$OUT/fused_stlf$x.json" --by scenario --plots "$OUT/eval_plots$x" > "$OUT/eval$x.md"
+  sed -n '1,40p' "$OUT/eval$x.md"
+  echo "STLF drawn side by side (green both, blue RGB only, red events only): $OUT/fused_stlf$x.avi"
+}
+
 
 pids=()
 monitor_pid=
@@ -268,6 +292,9 @@ fi
 calibration_stage
 kill -TERM "$monitor_pid"; wait "$monitor_pid" || true
 
+if [ "$QUICK" = 1 ]; then
+  echo "== benchmarks skipped (EVFUSE_DEMO_QUICK=1)"
+else
 echo "== evfuse bench dds (separate publisher and subscriber processes)"
 "$BUILD_DIR/tools/evfuse" bench dds --json --frames 250 --packets 2000 > "$OUT/bench_dds.json"
 # The real recordings in ../shared/data/events by default; without them the simulated scene's.
@@ -298,6 +325,7 @@ for r in json.load(open(f"{out}/bench_events.json"))["recordings"]:
     print(f"{r['file']:34s} decode {r['decode_mev_s']:6.0f}  filter {r['spatiotemporal_mev_s']:5.1f}"
           f"  chain {r['chain_mev_s']:5.1f} Mev/s")
 PY
+fi
 echo "== outputs in $OUT"
 
 # The key figures, one per line, with the files they come from.
@@ -332,7 +360,14 @@ for line in open(sys.argv[1]):
     elif c[0] == "Class": names = [x[:-3] for x in c if x.endswith(" AP")]
     elif c[0] == "mAP": print("eval mAP (AP50, %s): %s  (%s)" % (title, ", ".join(
         "%s %s" % (n, v) for n, v in zip(names, [x for x in c[1:] if x])), sys.argv[1]))' "$OUT/eval.md"
-echo "outputs: fused objects (OpenLABEL) $OUT/fused_objects_live.json, $OUT/fused_stlf.json"
-echo "outputs: annotated video $OUT/fused_stlf.avi"
-echo "outputs: eval table $OUT/eval.md (plots $OUT/eval_plots/)"
+py 'title = names = None
+for line in open(sys.argv[1]):
+    c = [x.strip().strip("*") for x in line.strip().strip("|").split("|")]
+    if line.startswith("**"): title = line.strip().strip("*")
+    elif c[0] == "Class": names = [x[:-3] for x in c if x.endswith(" AP")]
+    elif c[0] == "mAP" and "scenario" in (title or ""): print("eval mAP (AP50, %s): %s  (%s)" % (title, ", ".join(
+        "%s %s" % (n, v) for n, v in zip(names, [x for x in c[1:] if x])), sys.argv[1]))' "$OUT/eval_night.md"
+echo "outputs: fused objects (OpenLABEL) $OUT/fused_objects_live.json (live, both scenes), $OUT/fused_stlf.json, $OUT/fused_stlf_night.json"
+echo "outputs: annotated videos $OUT/fused_stlf.avi (day), $OUT/fused_stlf_night.avi (night-dark)"
+echo "outputs: eval tables $OUT/eval.md, $OUT/eval_night.md (plots $OUT/eval_plots/, $OUT/eval_plots_night/)"
 echo "outputs: MCAP recording $OUT/demo.mcap (objects exported to $OUT/export_objects/)"

@@ -3,7 +3,8 @@
 # builds with warnings as errors, fuzzes every decoder (clang, ASan + UBSan; 60 s each under CI,
 # EVFUSE_FUZZ_SECONDS to change, 0 to skip), then runs ctest (unit, lint and multi-process
 # integration tests over real Fast DDS; the recordings are also checked by the npm MCAP readers
-# that `npm ci` installs into tests/mcap_check).
+# that `npm ci` installs into tests/mcap_check); under CI also the main job, short
+# (EVFUSE_DEMO_QUICK=1 deploy/run-demo.sh with this build).
 # Usage: deploy/run-tests.sh [BUILD_DIR]     (default: build-tests)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,3 +23,8 @@ fi
 # at the versions of the committed lock file.
 npm ci --prefix tests/mcap_check --no-audit --no-fund --loglevel=error
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS"
+# Under CI (or with EVFUSE_TEST_DEMO=1) the main job too, short: every service as its own process
+# on the simulated day and night-dark scenes, with this build (no second build), no benchmarks.
+if [ "${CI:-}" = "true" ] || [ "${EVFUSE_TEST_DEMO:-0}" = 1 ]; then
+  EVFUSE_DEMO_QUICK=1 EVFUSE_DEMO_OUT="$PWD/$BUILD_DIR/demo-out" ./deploy/run-demo.sh "$BUILD_DIR"
+fi

@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
-# @brief The recorder under load: evfuse-rgb_capture replays 1920x1200 BGR frames at 50 Hz (a
-# simulated scene, looped) and evfuse-event_driver the densest real recording (Gen4.1 EVT 3.0,
-# ~25 Mev/s bursts) looped at real time, while `evfuse record` writes both to MCAP (zstd) for
+# @brief The recorder under load: a publisher process sends 1920x1200 BGR frames at 50 Hz over
+# zero-copy data sharing (`evfuse bench dds-worker`, a fresh pattern and checksum per frame, as a
+# camera would: 345 MB/s) and evfuse-event_driver replays the densest real recording (Gen4.1
+# EVT 3.0, ~25 Mev/s bursts) looped at real time, while `evfuse record` writes both to MCAP for
 # SECONDS; prints the recorder's run report (per-topic received / written / dropped, MB/s) as JSON.
 # Usage: tools/bench_recorder.sh BUILD_DIR [SECONDS=60] [COMPRESSION=zstd]
+#   (EVFUSE_BENCH_STREAMS=frames,events by default; frames or events alone for a baseline)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ROOT=$PWD
@@ -15,14 +17,7 @@ EVENTS=${EVFUSE_BENCH_EVENTS:-$ROOT/../shared/data/events/gen41_evk3_1280x720.ev
 W=$(mktemp -d /tmp/evfuse-bench-recorder.XXXXXX)
 trap 'kill $(jobs -p) 2>/dev/null || true; wait || true; rm -rf "$W"' EXIT
 EV=$BUILD/tools/evfuse
-echo "bench_recorder: simulating 2 s of 1920x1200 frames at 50 Hz" >&2
-"$EV" simulate --out "$W/sim" --seconds 2 --seed 7 --rgb-size 1920x1200 --rgb-fps 50 --quiet
 P="$ROOT/deploy/dds/evfuse_profiles.xml"
-sed -e "s|profiles_file: ../dds/|profiles_file: $ROOT/deploy/dds/|" -e "s|^source: aravis|source: files|" \
-  -e "s|  name: rgb_capture|  name: bench_rgb_$$|" -e "s|  path: \"\"|  path: $W/sim/rgb|" \
-  -e "s|timestamps_csv: \"\"|timestamps_csv: $W/sim/rgb_timestamps.csv|" -e "s|loop: false|loop: true|" \
-  -e "s|  topic: evfuse/rgb/image|  topic: evfuse/bench/$$/rgb/image|" \
-  deploy/config/rgb_capture.yaml > "$W/rgb.yaml"
 sed -e "s|profiles_file: ../dds/|profiles_file: $ROOT/deploy/dds/|" \
   -e "s|  name: event_driver |  name: bench_ev_$$ |" \
   -e "s|path: ../../../shared/data/events/gen3_640x480.evt2.raw|path: $EVENTS|" -e "s|loop: false |loop: true  |" \
@@ -34,10 +29,13 @@ sed -e "s|profiles_file: ../dds/|profiles_file: $ROOT/deploy/dds/|" \
   --report "$W/report.json" --progress 10 &
 rec=$!
 sleep 1
-"$BUILD/services/rgb_capture/evfuse-rgb_capture" -c "$W/rgb.yaml" --run-for "$SECS" --log-level warn \
-  2> "$W/rgb.log" &
-"$BUILD/services/event_driver/evfuse-event_driver" -c "$W/ev.yaml" --run-for "$SECS" --log-level warn \
+STREAMS=${EVFUSE_BENCH_STREAMS:-frames,events}
+[[ $STREAMS == *frames* ]] && "$EV" bench dds-worker --role pub --transport zero_copy --stream frames \
+  --topic "evfuse/bench/$$/rgb/image" --profiles "$P" --count "$((SECS * 50))" --rate 50 \
+  > "$W/frames.json" 2> "$W/frames.log" &
+[[ $STREAMS == *events* ]] && "$BUILD/services/event_driver/evfuse-event_driver" -c "$W/ev.yaml" --run-for "$SECS" --log-level warn \
   2> "$W/ev.log" &
 wait "$rec"
+echo "bench_recorder: frame publisher: $(tail -n 1 "$W/frames.json")" >&2
 "$EV" mcap info "$W/load.mcap" >&2
 cat "$W/report.json"

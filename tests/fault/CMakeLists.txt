@@ -16,3 +16,10 @@ evfuse_add_test(test_soak SOURCES test_soak.cpp
                 LABELS integration TIMEOUT 3600)
 add_dependencies(test_soak evfuse-event_driver evfuse-event_frames evfuse-calibration
                  evfuse-rgb_capture evfuse-motion evfuse-health_monitor)
+# Every service of a running pipeline SIGKILLed in turn, reported stale by the health monitor and
+# restarted (as systemd would) while the others keep running.
+evfuse_add_test(test_kill_each SOURCES test_kill_each.cpp
+                LIBS evfuse_core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+add_dependencies(test_kill_each evfuse-event_driver evfuse-event_frames evfuse-calibration
+                 evfuse-rgb_capture evfuse-motion evfuse-detector evfuse-health_monitor
+                 evfuse-blend evfuse-fusion evfuse-recorder)

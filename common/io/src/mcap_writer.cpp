@@ -43,6 +43,7 @@ struct ChunkIndexEntry {
   std::uint64_t index_length = 0;
   std::uint64_t compressed = 0;
   std::uint64_t uncompressed = 0;
+  bool packed = false;  ///< compressed with the file's compression (else stored as "")
 };
 
 void store_u16(std::byte* p, std::uint16_t v) noexcept {
@@ -81,7 +82,8 @@ void put_channel(ByteBuffer& b, const Channel& c) {
   end_record(b, at);
 }
 
-void put_chunk_index(ByteBuffer& b, const ChunkIndexEntry& e, const std::string& compression) {
+void put_chunk_index(ByteBuffer& b, const ChunkIndexEntry& e, const std::string& packed_name) {
+  static const std::string kStored;
   const std::size_t at = begin_record(b, detail::kOpChunkIndex);
   b.put_u64(e.start_time);
   b.put_u64(e.end_time);
@@ -93,7 +95,7 @@ void put_chunk_index(ByteBuffer& b, const ChunkIndexEntry& e, const std::string&
     b.put_u64(offset);
   }
   b.put_u64(e.index_length);
-  b.put_str(compression);
+  b.put_str(e.packed ? packed_name : kStored);
   b.put_u64(e.compressed);
   b.put_u64(e.uncompressed);
   end_record(b, at);
@@ -124,6 +126,7 @@ struct Writer::Impl {
   ByteBuffer chunk;             // records of the open chunk
   std::uint32_t chunk_crc = 0;  // CRC32 of `chunk` so far (when options.chunk_crc)
   ByteBuffer packed;            // the open chunk compressed
+  bool chunk_packed = false;    // the closing chunk is compressed (else stored)
   ByteBuffer head;              // the chunk record up to its records field
   ByteBuffer tail;              // the message indexes after the chunk
   std::vector<Schema> schemas;
@@ -219,9 +222,21 @@ struct Writer::Impl {
     stats->uncompressed_bytes += record;
   }
 
+  /// A probe of the chunk's first 64 KiB: false when it compresses to more than 90 % (camera
+  /// images, noise): compressing the whole chunk would cost ~3 ms per MB for nothing.
+  bool worth_compressing() {
+    if (!options.store_incompressible) return true;
+    constexpr std::size_t kProbe = 64u << 10;
+    if (chunk.size() < 2 * kProbe) return true;
+    packed.resize_uninit(ZSTD_compressBound(kProbe));
+    const std::size_t n = ZSTD_compress2(cctx, packed.data(), packed.size(), chunk.data(), kProbe);
+    return ZSTD_isError(n) || n * 10 <= kProbe * 9;
+  }
+
   /// Compresses the open chunk into `packed` (or leaves it as is); returns the records field.
   Result<std::span<const std::byte>> pack_chunk() {
-    if (options.compression == Compression::kNone) return chunk.view();
+    chunk_packed = false;
+    if (options.compression == Compression::kNone || !worth_compressing()) return chunk.view();
     packed.resize_uninit(ZSTD_compressBound(chunk.size()));
     const std::size_t n =
         ZSTD_compress2(cctx, packed.data(), packed.size(), chunk.data(), chunk.size());
@@ -230,18 +245,20 @@ struct Writer::Impl {
                    std::to_string(stats->file_bytes) + ": " + ZSTD_getErrorName(n)};
     }
     packed.resize_uninit(n);
+    chunk_packed = true;
     return packed.view();
   }
 
   void put_chunk_head(std::span<const std::byte> records, std::uint32_t crc) {
     head.clear();
     head.put_u8(detail::kOpChunk);
-    head.put_u64(8 + 8 + 8 + 4 + 4 + compression.size() + 8 + records.size());
+    const std::size_t name = chunk_packed ? compression.size() : 0;
+    head.put_u64(8 + 8 + 8 + 4 + 4 + name + 8 + records.size());
     head.put_u64(chunk_start);
     head.put_u64(chunk_end);
     head.put_u64(chunk.size());
     head.put_u32(crc);
-    head.put_str(compression);
+    head.put_str(chunk_packed ? compression : std::string());
     head.put_u64(records.size());
   }
 
@@ -278,6 +295,7 @@ struct Writer::Impl {
     entry.length = head.size() + records->size();
     entry.compressed = records->size();
     entry.uncompressed = chunk.size();
+    entry.packed = chunk_packed;
     put_message_indexes(entry);
     iovec iov[4] = {{pending.data(), pending.size()},
                     {head.data(), head.size()},

@@ -303,6 +303,42 @@ TEST_F(mcap, ZeroPaddingReadsBackAsZeros) {
   }
 }
 
+// Incompressible chunks (camera noise) are stored, compressible ones compressed, in one file.
+TEST_F(mcap, IncompressibleChunksAreStoredUncompressed) {
+  const fs::path path = dir_ / "mixed.mcap";
+  WriterOptions o;
+  o.chunk_size = 256u << 10;
+  auto w = Writer::open(path, o);
+  ASSERT_TRUE(w.ok());
+  const auto ch = (*w)->add_channel(0, "/m", "raw");
+  ASSERT_TRUE(ch.ok());
+  std::vector<std::byte> noise(300000), zeros(300000, std::byte{0});
+  std::uint64_t x = 88172645463325252ull;
+  for (auto& b : noise) {
+    x ^= x << 13;
+    x ^= x >> 7;
+    x ^= x << 17;
+    b = static_cast<std::byte>(x);
+  }
+  for (const auto* d : {&noise, &zeros, &noise}) {
+    MessageView v;
+    v.channel_id = *ch;
+    v.data = *d;
+    ASSERT_TRUE((*w)->write(v).ok());
+  }
+  ASSERT_TRUE((*w)->close().ok());
+  auto reader = Reader::open(path);
+  ASSERT_TRUE(reader.ok());
+  EXPECT_EQ(reader->info().compressions, (std::set<std::string>{"", "zstd"}));
+  EXPECT_EQ(reader->info().chunks, 3u);
+  EXPECT_LT(reader->info().compressed_bytes, 2 * 300000u + 10000u);
+  const ReadAll all = read_all(*reader);
+  EXPECT_EQ(all.stats.corrupt_chunks, 0u);
+  ASSERT_EQ(all.msgs.size(), 3u);
+  EXPECT_TRUE(std::equal(noise.begin(), noise.end(), all.msgs[0].data.begin()));
+  EXPECT_TRUE(std::equal(zeros.begin(), zeros.end(), all.msgs[1].data.begin()));
+}
+
 // The writer's running chunk CRC extends over zero tails in O(log n): the reader's CRC check
 // over the whole decompressed chunk must agree, for tails of every size class.
 TEST_F(mcap, ChunkCrcCoversZeroTailsOfEverySize) {

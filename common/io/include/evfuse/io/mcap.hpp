@@ -58,7 +58,10 @@ struct WriterOptions {
   std::string profile;                ///< header profile ("" = none)
   std::string library = "evfuse";     ///< header library string
   bool chunk_crc = true;              ///< CRC32 of each chunk's records (written as 0 when off)
-  bool sync_chunks = false;           ///< fdatasync after every chunk (power-loss safety, slower)
+  /// With zstd: a chunk whose first 64 KiB compress to more than 90 % (camera images, noise) is
+  /// stored uncompressed (compression "" in its record), saving the time of compressing it.
+  bool store_incompressible = true;
+  bool sync_chunks = false;  ///< fdatasync after every chunk (power-loss safety, slower)
 };
 
 /// @brief One message to write. `zero_padding` zero bytes are appended after `data` in the

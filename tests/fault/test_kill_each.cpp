@@ -1,0 +1,111 @@
+// Kill each service of a running pipeline in turn: event_driver (the real recording, looped),
+// rgb_capture (the video at 25 fps), event_frames (plain and aligned at the RGB stamps),
+// calibration, motion, detector (the shipped rgb model), blend, fusion, recorder and the
+// health_monitor itself, each a separate process over DDS. For each one: SIGKILL; the health
+// monitor reports it stale within its stale_after_s; every other process keeps running; the same
+// command started again (as systemd's Restart= does, with no clean-up between) is reported back.
+#include <signal.h>
+
+#include "pipeline_setup.hpp"
+
+namespace evfuse::it {
+namespace {
+
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+/// @brief Waits until `text` appears in the monitor's stderr after `from` (a byte offset).
+bool monitor_says(Subprocess& monitor, const std::string& text, std::size_t from,
+                  std::chrono::seconds timeout) {
+  const auto until = Clock::now() + timeout;
+  while (Clock::now() < until) {
+    const std::string err = monitor.err();
+    if (err.size() > from && err.find(text, from) != std::string::npos) return true;
+    std::this_thread::sleep_for(milliseconds(100));
+  }
+  return false;
+}
+
+struct Running {
+  Service service;
+  Subprocess process;
+};
+
+TEST(KillEach, EveryKilledServiceIsReportedAndRejoinsAfterARestart) {
+  if (!std::filesystem::exists(kFaultRecording)) GTEST_SKIP() << "missing: " << kFaultRecording;
+  if (!std::filesystem::exists(kFaultVideo)) GTEST_SKIP() << kFaultVideo << " missing: opencv-doc";
+  MatrixSetup m;
+  Service mon = m.health_monitor();
+  {
+    std::string t = read_text(mon.config);
+    t = replace_once(t, "stale_after_s: 3.0", "stale_after_s: 1.5");
+    t = replace_once(t, "report_period_s: 5.0", "report_period_s: 0.5");
+    std::ofstream(mon.config) << t;
+  }
+  auto monitor = start({mon.binary, "--config", mon.config.string()});
+  std::vector<Running> all;
+  for (auto make : {&MatrixSetup::event_driver, &MatrixSetup::rgb_capture_25fps,
+                    &MatrixSetup::event_frames, &MatrixSetup::event_frames_at_rgb,
+                    &MatrixSetup::calibration, &MatrixSetup::motion, &MatrixSetup::detector,
+                    &MatrixSetup::blend, &MatrixSetup::fusion, &MatrixSetup::recorder}) {
+    Service s = (m.*make)();
+    auto p = start({s.binary, "--config", s.config.string()});
+    all.push_back({std::move(s), std::move(p)});
+  }
+  for (const auto& r : all) {
+    ASSERT_TRUE(monitor_says(monitor, r.service.name, 0, std::chrono::seconds(60)))
+        << r.service.name << " never reported\n"
+        << monitor.err();
+  }
+  const auto others_alive = [&](std::size_t except, const std::string& when,
+                                bool monitor_too = true) {
+    for (std::size_t k = 0; k < all.size(); ++k) {
+      if (k == except) continue;
+      EXPECT_TRUE(all[k].process.running()) << when << ": " << all[k].service.name << " died\n"
+                                            << all[k].process.err();
+    }
+    if (monitor_too) {
+      EXPECT_TRUE(monitor.running()) << when << ": the monitor died\n" << monitor.err();
+    }
+  };
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    Running& r = all[i];
+    const std::string when = "after killing " + r.service.name;
+    std::size_t mark = monitor.err().size();
+    const auto t0 = Clock::now();
+    r.process.signal(SIGKILL);
+    EXPECT_EQ(r.process.wait(milliseconds(5000)), 128 + SIGKILL);
+    EXPECT_TRUE(monitor_says(monitor, r.service.name + " is stale", mark, std::chrono::seconds(4)))
+        << when << ": not reported stale";
+    const double stale_s = std::chrono::duration<double>(Clock::now() - t0).count();
+    others_alive(i, when);
+    mark = monitor.err().size();
+    const auto t1 = Clock::now();
+    r.process = start({r.service.binary, "--config", r.service.config.string()});
+    EXPECT_TRUE(monitor_says(monitor, r.service.name + " is back", mark, std::chrono::seconds(30)))
+        << when << ": not back after the restart\n"
+        << r.process.err();
+    const double back_s = std::chrono::duration<double>(Clock::now() - t1).count();
+    std::cout << r.service.name << ": stale after " << stale_s << " s, back " << back_s
+              << " s after the restart" << std::endl;
+    others_alive(all.size(), when + " and restarting it");
+  }
+  // The monitor itself: killed and restarted, it sees every service again.
+  monitor.signal(SIGKILL);
+  EXPECT_EQ(monitor.wait(milliseconds(5000)), 128 + SIGKILL);
+  others_alive(all.size(), "after killing the monitor", false);
+  monitor = start({mon.binary, "--config", mon.config.string()});
+  for (const auto& r : all) {
+    EXPECT_TRUE(monitor_says(monitor, r.service.name, 0, std::chrono::seconds(20)))
+        << "the restarted monitor does not see " << r.service.name;
+  }
+  for (auto& r : all) r.process.signal(SIGTERM);
+  for (auto& r : all) {
+    EXPECT_EQ(r.process.wait(milliseconds(20000)), 0) << r.service.name << "\n" << r.process.err();
+  }
+  monitor.signal(SIGTERM);
+  EXPECT_EQ(monitor.wait(milliseconds(10000)), 0);
+}
+
+}  // namespace
+}  // namespace evfuse::it
