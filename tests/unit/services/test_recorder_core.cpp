@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 
 #include "deployed_config.hpp"
@@ -130,6 +132,35 @@ TEST(RecorderCore, WritesEverySampleAndSplitsBySize) {
   }
   EXPECT_EQ(messages, 40u);
   EXPECT_EQ(st.file_bytes, file_bytes);
+}
+
+TEST(RecorderCore, SplitsByDurationAndNeverOverwrites) {
+  Dir dir;
+  OutputParams p;
+  p.path = dir.path / "d.mcap";
+  p.split_duration = std::chrono::milliseconds(10);
+  std::ofstream(dir.path / "d.mcap") << "an earlier recording";  // must survive
+  RecorderCore core(p, {channel("a", "A")});
+  const Timestamp t0{std::chrono::seconds(5)};
+  ASSERT_TRUE(core.start(t0).ok());
+  for (int i = 0; i < 40; ++i) {
+    Sample s;
+    s.log_time = t0 + std::chrono::milliseconds(i);
+    s.bytes = payload(100, i);
+    ASSERT_TRUE(core.push(std::move(s)));
+  }
+  ASSERT_TRUE(core.stop().ok());
+  const RecorderStats st = core.stats();
+  ASSERT_EQ(st.files.size(), 4u);  // 0-9, 10-19, 20-29, 30-39 ms
+  EXPECT_EQ(st.files.front(), dir.path / "d_001.mcap");
+  EXPECT_EQ(st.files.back(), dir.path / "d_004.mcap");
+  std::ifstream old(dir.path / "d.mcap");
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(old), {}), "an earlier recording");
+  for (const fs::path& f : st.files) {
+    auto r = io::mcap::Reader::open(f);
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    EXPECT_EQ(r->info().messages, 10u) << f;
+  }
 }
 
 TEST(RecorderCore, AnUnwritableFolderIsAnErrorNamingIt) {
