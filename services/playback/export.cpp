@@ -17,6 +17,7 @@
 #include "evfuse/wire/extrinsic.hpp"
 #include "evfuse/wire/health.hpp"
 #include "evfuse/wire/image.hpp"
+#include "playback/records.hpp"
 
 namespace evfuse::playback {
 
@@ -108,25 +109,6 @@ class Evt3Sink final : public Sink {
   std::vector<std::uint8_t> body_;
 };
 
-std::string sources_text(std::uint32_t s) {
-  std::string out;
-  if (s & 1U) out += "rgb";
-  if (s & 2U) out += out.empty() ? "events" : "+events";
-  if (s & 4U) out += out.empty() ? "blended" : "+blended";
-  return out.empty() ? "none" : out;
-}
-
-io::LabelObject label_of(const Box& b, float score, std::uint32_t class_id,
-                         const detect::ClassMap& classes, std::size_t n) {
-  io::LabelObject l;
-  l.type = classes.name(static_cast<int>(class_id));
-  l.uid = "obj_" + std::to_string(n);
-  l.name = l.type + "_" + std::to_string(n);
-  l.box = {b.x + b.width / 2, b.y + b.height / 2, b.width, b.height};
-  l.score = score;
-  return l;
-}
-
 /// @brief Detection or fused-object lists as OpenLABEL, one frame per message (key = index).
 class OpenLabelSink final : public Sink {
  public:
@@ -137,26 +119,21 @@ class OpenLabelSink final : public Sink {
   }
   bool consume(std::span<const std::byte> cdr, ExportReport& r) override {
     io::LabelFrame f;
-    f.index = static_cast<std::int64_t>(r.messages);
     if (fused_) {
       if (!wire::decode_cdr(cdr, *objects_)) return false;
       const auto list = wire::from_msg(*objects_);
       if (!list) return false;
-      f.t = Microseconds(stamp_us(list->meta));
+      f = label_frame(list->meta, r.messages);
       for (const FusedObject& o : list->objects) {
-        io::LabelObject l = label_of(o.box, o.score, o.class_id, classes_, f.objects.size());
-        if (o.track_id > 0) l.uid = "track_" + std::to_string(o.track_id);
-        l.attributes["source"] = sources_text(o.sources);
-        l.numbers = {{"track_id", static_cast<double>(o.track_id)}, {"vx", o.vx}, {"vy", o.vy}};
-        f.objects.push_back(std::move(l));
+        f.objects.push_back(fused_label(o, classes_, f.objects.size()));
       }
     } else {
       if (!wire::decode_cdr(cdr, *detections_)) return false;
       const auto list = wire::from_msg(*detections_);
       if (!list) return false;
-      f.t = Microseconds(stamp_us(list->meta));
+      f = label_frame(list->meta, r.messages);
       for (const Detection& d : list->detections) {
-        f.objects.push_back(label_of(d.box, d.score, d.class_id, classes_, f.objects.size()));
+        f.objects.push_back(detection_label(d, classes_, f.objects.size()));
       }
     }
     labels_.frames.push_back(std::move(f));
@@ -176,11 +153,6 @@ class OpenLabelSink final : public Sink {
   std::unique_ptr<wire::FusedObjectsMsg> objects_ = std::make_unique<wire::FusedObjectsMsg>();
   std::unique_ptr<wire::DetectionsMsg> detections_ = std::make_unique<wire::DetectionsMsg>();
 };
-
-json meta_json(const wire::Meta& m) {
-  return {
-      {"stamp_ns", m.stamp.time_since_epoch().count()}, {"seq", m.seq}, {"sensor_id", m.sensor_id}};
-}
 
 /// @brief Health, calibration and trigger samples as JSON lines.
 class JsonlSink final : public Sink {
@@ -204,27 +176,12 @@ class JsonlSink final : public Sink {
     if (type_ == wire::MsgType::kHealth) {
       wire::HealthMsg m;
       if (!wire::decode_cdr(cdr, m)) return std::nullopt;
-      const wire::HealthReport h = wire::from_msg(m);
-      return json{{"header", meta_json(h.meta)},
-                  {"service", h.service},
-                  {"state", h.state},
-                  {"rate_hz", h.rate_hz},
-                  {"latency_p50_ms", h.latency_p50_ms},
-                  {"latency_p99_ms", h.latency_p99_ms},
-                  {"processed", h.processed},
-                  {"drops", h.drops},
-                  {"errors", h.errors},
-                  {"overwritten", h.overwritten},
-                  {"detail", h.detail}};
+      return health_json(wire::from_msg(m));
     }
     if (type_ == wire::MsgType::kExtrinsic) {
       wire::ExtrinsicMsg m;
       if (!wire::decode_cdr(cdr, m)) return std::nullopt;
-      return json{{"header", meta_json(wire::from_msg(m.header()))},
-                  {"transform", std::vector<double>(m.transform().begin(), m.transform().end())},
-                  {"reprojection_error_px", m.reprojection_error_px()},
-                  {"status", m.status()},
-                  {"inliers", m.inliers()}};
+      return extrinsic_json(wire::from_msg(m.header()), wire::from_msg(m));
     }
     auto m = std::make_unique<wire::TriggerPacketMsg>();
     if (!wire::decode_cdr(cdr, *m)) return std::nullopt;

@@ -15,6 +15,7 @@
 #include "evfuse/wire/detections.hpp"
 #include "evfuse/wire/extrinsic.hpp"
 #include "evfuse/wire/health.hpp"
+#include "playback/records.hpp"
 
 namespace evfuse::playback {
 
@@ -23,11 +24,6 @@ namespace {
 using json = nlohmann::ordered_json;
 
 double ms(Nanoseconds d) { return std::chrono::duration<double, std::milli>(d).count(); }
-
-json meta_json(const wire::Meta& m) {
-  return {
-      {"stamp_ns", m.stamp.time_since_epoch().count()}, {"seq", m.seq}, {"sensor_id", m.sensor_id}};
-}
 
 /// @brief Shared by every input: output streams, OpenLABEL frames, class names.
 struct Context {
@@ -40,24 +36,6 @@ struct Context {
 
 json box_json(const Box& b) { return {{"x", b.x}, {"y", b.y}, {"w", b.width}, {"h", b.height}}; }
 
-io::LabelFrame frame_of(const wire::Meta& m, std::size_t index) {
-  io::LabelFrame f;
-  f.index = static_cast<std::int64_t>(index);
-  f.t = std::chrono::duration_cast<Microseconds>(m.stamp.time_since_epoch());
-  return f;
-}
-
-io::LabelObject label(const Box& b, float score, std::uint32_t class_id, const Context& c,
-                      std::size_t n) {
-  io::LabelObject l;
-  l.type = c.classes.name(static_cast<int>(class_id));
-  l.uid = "obj_" + std::to_string(n);
-  l.name = l.type + "_" + std::to_string(n);
-  l.box = {b.x + b.width / 2, b.y + b.height / 2, b.width, b.height};
-  l.score = score;
-  return l;
-}
-
 /// @brief The JSON line of one sample (and its OpenLABEL frame); its header for the latency.
 struct Decoded {
   wire::Meta meta;
@@ -68,7 +46,7 @@ Decoded decode(const wire::FusedObjectsMsg& m, Context& c) {
   const auto list = wire::from_msg(m);
   if (!list) return {wire::from_msg(m.header()), json{{"error", "malformed list"}}};
   json objects = json::array();
-  io::LabelFrame f = frame_of(list->meta, c.labels.frames.size());
+  io::LabelFrame f = label_frame(list->meta, c.labels.frames.size());
   for (const FusedObject& o : list->objects) {
     objects.push_back({{"track_id", o.track_id},
                        {"class", c.classes.name(static_cast<int>(o.class_id))},
@@ -78,10 +56,7 @@ Decoded decode(const wire::FusedObjectsMsg& m, Context& c) {
                        {"vy", o.vy},
                        {"sources", o.sources},
                        {"age", o.age}});
-    io::LabelObject l = label(o.box, o.score, o.class_id, c, f.objects.size());
-    if (o.track_id > 0) l.uid = "track_" + std::to_string(o.track_id);
-    l.numbers = {{"track_id", static_cast<double>(o.track_id)}, {"vx", o.vx}, {"vy", o.vy}};
-    f.objects.push_back(std::move(l));
+    f.objects.push_back(fused_label(o, c.classes, f.objects.size()));
   }
   if (c.openlabel) c.labels.frames.push_back(std::move(f));
   return {list->meta, json{{"header", meta_json(list->meta)}, {"objects", objects}}};
@@ -102,24 +77,12 @@ Decoded decode(const wire::DetectionsMsg& m, Context& c) {
 
 Decoded decode(const wire::HealthMsg& m, Context&) {
   const wire::HealthReport h = wire::from_msg(m);
-  return {h.meta, json{{"header", meta_json(h.meta)},
-                       {"service", h.service},
-                       {"state", h.state},
-                       {"rate_hz", h.rate_hz},
-                       {"latency_p50_ms", h.latency_p50_ms},
-                       {"latency_p99_ms", h.latency_p99_ms},
-                       {"processed", h.processed},
-                       {"drops", h.drops},
-                       {"errors", h.errors},
-                       {"detail", h.detail}}};
+  return {h.meta, health_json(h)};
 }
 
 Decoded decode(const wire::ExtrinsicMsg& m, Context&) {
   const wire::Meta meta = wire::from_msg(m.header());
-  return {meta, json{{"header", meta_json(meta)},
-                     {"transform", std::vector<double>(m.transform().begin(), m.transform().end())},
-                     {"reprojection_error_px", m.reprojection_error_px()},
-                     {"status", m.status()}}};
+  return {meta, extrinsic_json(meta, wire::from_msg(m))};
 }
 
 class Input {

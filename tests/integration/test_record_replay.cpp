@@ -296,7 +296,7 @@ TEST(RecordReplay, ListenPrintsFusedObjectsWithLatency) {
                        "--json", "--count", "15", "--duration", "60", "--openlabel",
                        (dir.path / "o.json").string(), "--profiles", kProfiles, "-q"});
   std::this_thread::sleep_for(milliseconds(500));
-  auto pub = publisher(prefix, dir.path / "expect.json", 15);
+  auto pub = publisher(prefix, dir.path / "expect.json", 15, 2);
   ASSERT_EQ(pub.wait(milliseconds(60000)), 0) << pub.err();
   ASSERT_EQ(listen.wait(milliseconds(30000)), 0) << listen.err();
   std::istringstream lines(listen.out());
