@@ -141,7 +141,12 @@ void wait_for_subscribers(const ReplayOptions& o, const Outputs& outs,
   while (SteadyClock::now() < until && !stop()) {
     bool all = true;
     for (const auto& [id, out] : outs.by_channel) all = all && out->matched() > 0;
-    if (all) return;
+    if (all) {
+      // The writers see the readers; the readers may not see the writers yet (discovery is
+      // mutual): a best-effort sample sent now could be lost.
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+      return;
+    }
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
 }

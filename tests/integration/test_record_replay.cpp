@@ -170,12 +170,15 @@ TEST(RecordReplay, ReplaySelectsRemapsCutsScalesAndLoops) {
   const std::string prefix = unique("sel"), other = unique("sel2");
   record_samples(prefix, dir.path / "a.mcap", dir.path / "expect.json", 20);  // 20 Hz, ~1 s
   // One topic, remapped, from 0.25 s for 0.5 s of recorded time, at twice the speed.
-  auto rec = recorder({other + "/health:ServiceHealth", prefix + "/health:ServiceHealth"},
-                      dir.path / "b.mcap");
-  auto replay = start({kEvfuse, "replay", (dir.path / "a.mcap").string(), "--profiles", kProfiles,
-                       "--topics", prefix + "/health", "--remap",
-                       prefix + "/health=" + other + "/health", "--start", "0.25", "--duration",
-                       "0.5", "--rate", "2", "--wait-for-subscribers", "15", "--json", "-q"});
+  // (fused objects: a reliable topic, so the count is exact)
+  auto rec = recorder(
+      {other + "/fusion/objects:FusedObjectList", prefix + "/fusion/objects:FusedObjectList"},
+      dir.path / "b.mcap");
+  auto replay =
+      start({kEvfuse, "replay", (dir.path / "a.mcap").string(), "--profiles", kProfiles, "--topics",
+             prefix + "/fusion/objects", "--remap",
+             prefix + "/fusion/objects=" + other + "/fusion/objects", "--start", "0.25",
+             "--duration", "0.5", "--rate", "2", "--wait-for-subscribers", "15", "--json", "-q"});
   ASSERT_EQ(replay.wait(milliseconds(60000)), 0) << replay.err();
   const auto rep = nlohmann::json::parse(replay.out());
   std::this_thread::sleep_for(milliseconds(500));
@@ -186,7 +189,7 @@ TEST(RecordReplay, ReplaySelectsRemapsCutsScalesAndLoops) {
   ASSERT_LE(b.size(), 11u);
   EXPECT_EQ(rep["published"], b.size());
   EXPECT_EQ(rep["topics"].size(), 1u);
-  for (const auto& m : b) EXPECT_EQ(m.topic, other + "/health");
+  for (const auto& m : b) EXPECT_EQ(m.topic, other + "/fusion/objects");
   const double span_ms =
       std::chrono::duration<double, std::milli>(b.back().log_time - b.front().log_time).count();
   EXPECT_NEAR(span_ms, (static_cast<double>(b.size()) - 1) * 50 / 2, 15);  // 50 ms gaps / 2
@@ -194,8 +197,9 @@ TEST(RecordReplay, ReplaySelectsRemapsCutsScalesAndLoops) {
   EXPECT_LE(b.front().sequence, 6u);
 
   // --loop: the recording again and again until SIGINT.
-  auto loop = start({kEvfuse, "replay", (dir.path / "a.mcap").string(), "--profiles", kProfiles,
-                     "--topics", prefix + "/health", "--rate", "4", "--loop", "--json", "-q"});
+  auto loop =
+      start({kEvfuse, "replay", (dir.path / "a.mcap").string(), "--profiles", kProfiles, "--topics",
+             prefix + "/fusion/objects", "--rate", "4", "--loop", "--json", "-q"});
   std::this_thread::sleep_for(milliseconds(2500));
   loop.signal(SIGINT);
   ASSERT_EQ(loop.wait(milliseconds(20000)), 0) << loop.err();
