@@ -1,7 +1,10 @@
 #include "playback/replayer.hpp"
 
+#include <condition_variable>
 #include <cstring>
+#include <deque>
 #include <memory>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -151,6 +154,79 @@ void wait_for_subscribers(const ReplayOptions& o, const Outputs& outs,
   }
 }
 
+/// @brief Reads one pass of the recording on its own thread into a bounded queue of copies, so
+/// that decompressing and checking a chunk (a few ms for an image) never delays a due message.
+class Prefetch {
+ public:
+  struct Item {
+    std::uint16_t channel = 0;
+    Timestamp log_time{};
+    std::vector<std::byte> data;
+  };
+
+  Prefetch(const io::mcap::Reader& reader, const io::mcap::ReadOptions& options,
+           const std::set<std::uint16_t>& channels)
+      : thread_([this, &reader, options, channels] { run(reader, options, channels); }) {}
+  ~Prefetch() {
+    {
+      std::lock_guard lock(mutex_);
+      cancelled_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  Prefetch(const Prefetch&) = delete;
+  Prefetch& operator=(const Prefetch&) = delete;
+
+  /// @brief The next message; nullopt at the end of the pass.
+  std::optional<Item> next() {
+    std::unique_lock lock(mutex_);
+    cv_.wait(lock, [this] { return !queue_.empty() || done_; });
+    if (queue_.empty()) return std::nullopt;
+    Item item = std::move(queue_.front());
+    queue_.pop_front();
+    bytes_ -= item.data.size();
+    cv_.notify_all();
+    return item;
+  }
+
+  /// @brief The read's outcome; valid once next() returned nullopt.
+  Result<io::mcap::ReadStats> result() {
+    std::lock_guard lock(mutex_);
+    return result_;
+  }
+
+ private:
+  static constexpr std::size_t kMaxBytes = 128u << 20;
+
+  void run(const io::mcap::Reader& reader, const io::mcap::ReadOptions& options,
+           const std::set<std::uint16_t>& channels) {
+    auto r = reader.read(options, [&](const io::mcap::MessageRecord& m) {
+      if (!channels.contains(m.channel->id)) return true;
+      Item item{m.channel->id, m.log_time, {m.data.begin(), m.data.end()}};
+      std::unique_lock lock(mutex_);
+      cv_.wait(lock, [this] { return cancelled_ || bytes_ < kMaxBytes || queue_.empty(); });
+      if (cancelled_) return false;
+      bytes_ += item.data.size();
+      queue_.push_back(std::move(item));
+      cv_.notify_all();
+      return true;
+    });
+    std::lock_guard lock(mutex_);
+    result_ = std::move(r);
+    done_ = true;
+    cv_.notify_all();
+  }
+
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::deque<Item> queue_;
+  std::size_t bytes_ = 0;
+  bool done_ = false, cancelled_ = false;
+  Result<io::mcap::ReadStats> result_{io::mcap::ReadStats{}};
+  std::thread thread_;  // last: starts once everything above exists
+};
+
 }  // namespace
 
 Result<ReplayStats> replay(const ReplayOptions& o, const std::function<bool()>& stop,
@@ -181,27 +257,29 @@ Result<ReplayStats> replay(const ReplayOptions& o, const std::function<bool()>& 
   for (;;) {
     SteadyClock::time_point pass0;  // at the first message, once its chunk is decompressed
     std::optional<Timestamp> first;
-    auto on_message = [&](const io::mcap::MessageRecord& m) {
+    std::set<std::uint16_t> channels;
+    for (const auto& [id, out] : outs->by_channel) channels.insert(id);
+    std::optional<Prefetch> ahead;
+    ahead.emplace(*reader, ro, channels);
+    while (auto m = ahead->next()) {
       if (stop()) {
         stats.stopped = true;
-        return false;
+        break;
       }
-      const auto out = outs->by_channel.find(m.channel->id);
-      if (out == outs->by_channel.end()) return true;
       if (!first) {
-        first = m.log_time;
+        first = m->log_time;
         pass0 = SteadyClock::now();
       }
       if (o.rate > 0) {
         const auto due = pass0 + std::chrono::duration_cast<SteadyClock::duration>(
-                                     (m.log_time - *first) / o.rate);
+                                     (m->log_time - *first) / o.rate);
         std::this_thread::sleep_until(due);
         stats.max_lateness_ms =
             std::max(stats.max_lateness_ms,
                      std::chrono::duration<double, std::milli>(SteadyClock::now() - due).count());
       }
-      TopicReplayStats& t = stats.topics[outs->recorded_topic[m.channel->id]];
-      if (out->second->publish(m.data)) {
+      TopicReplayStats& t = stats.topics[outs->recorded_topic[m->channel]];
+      if (outs->by_channel.at(m->channel)->publish(m->data)) {
         ++t.published;
         ++stats.published;
       } else {
@@ -209,11 +287,11 @@ Result<ReplayStats> replay(const ReplayOptions& o, const std::function<bool()>& 
         ++stats.failed;
       }
       if (progress && (++messages % 64) == 0) {
-        progress(seconds(m.log_time - *ro.start), stats.recorded_s, messages);
+        progress(seconds(m->log_time - *ro.start), stats.recorded_s, messages);
       }
-      return true;
-    };
-    auto read = reader->read(ro, on_message);
+    }
+    if (stats.stopped) break;
+    auto read = ahead->result();
     if (!read) return read.error();
     stats.corrupt_chunks += read->corrupt_chunks;
     if (stats.stopped) break;

@@ -85,11 +85,38 @@ bool little_endian_header(std::span<const std::byte> cdr) {
   return cdr.size() >= kCdrHeaderBytes && cdr[0] == std::byte{0} && cdr[1] == std::byte{1};
 }
 
+/// @brief Bytes of a sample before its fixed-size array (the whole body for a type without one).
+template <class Msg>
+std::size_t head_size(const Msg& m) {
+  if constexpr (std::is_same_v<Msg, ImageMsg>) return bytes_of(m.data().data()) - bytes_of(&m);
+  if constexpr (std::is_same_v<Msg, EventPacketMsg>) {
+    return bytes_of(m.events().data()) - bytes_of(&m);
+  }
+  if constexpr (std::is_same_v<Msg, TriggerPacketMsg>) {
+    return bytes_of(m.edges().data()) - bytes_of(&m);
+  }
+  if constexpr (std::is_same_v<Msg, DetectionsMsg>) {
+    return bytes_of(m.detections().data()) - bytes_of(&m);
+  }
+  if constexpr (std::is_same_v<Msg, FusedObjectsMsg>) {
+    return bytes_of(m.objects().data()) - bytes_of(&m);
+  }
+  return sizeof(Msg);
+}
+
+/// A little-endian payload of the exact size: the fields before the array, then only the entries
+/// they declare used (count, data_size); the rest of `out` is left as it is, unused by
+/// definition (a loan's pool memory: a 1 MiB packet of 100 events costs 1.6 KB, not 1 MiB).
 template <class PubSubType, class Msg>
 Status decode_plain(std::span<const std::byte> cdr, Msg& out) {
   const std::size_t body = plain_body_size<PubSubType>();
   if (little_endian_header(cdr) && cdr.size() == kCdrHeaderBytes + body) {
-    std::memcpy(static_cast<void*>(&out), cdr.data() + kCdrHeaderBytes, body);
+    const std::byte* src = cdr.data() + kCdrHeaderBytes;
+    auto* dst = reinterpret_cast<std::byte*>(&out);
+    const std::size_t head = std::min(head_size(out), body);
+    std::memcpy(dst, src, head);
+    const std::size_t used = std::max(head, cdr_parts(out).body.size());
+    std::memcpy(dst + head, src + head, used - head);
     return {};
   }
   if (cdr.size() < kCdrHeaderBytes) {

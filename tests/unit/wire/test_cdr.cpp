@@ -56,6 +56,10 @@ void check_type(Fix fix) {
     ASSERT_TRUE(decode_cdr(mine, *back).ok());
     EXPECT_EQ(ours(*back), mine);
     EXPECT_EQ(fastcdr<PubSubType>(*back), mine);
+    // Into a used loan (the pool's old bytes): the sample reads and re-encodes the same.
+    auto dirty = random_sample<Msg>(seed + 100);
+    ASSERT_TRUE(decode_cdr(mine, *dirty).ok());
+    EXPECT_EQ(ours(*dirty), mine);
   }
 }
 

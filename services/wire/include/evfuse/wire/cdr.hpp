@@ -99,9 +99,10 @@ CdrParts cdr_parts(const msg::ExtrinsicCalibration& m);
 /// @brief Serialises a health sample (header included) into `out` (replacing its content).
 void encode_cdr(const msg::ServiceHealth& m, std::vector<std::byte>& out);
 
-/// @brief Decodes a CDR payload into a sample of a plain type (`out` may be a loaned sample:
-/// every byte of it is written). Little-endian payloads of the exact size are copied; others
-/// go through fastcdr. The error says what is wrong (size, header).
+/// @brief Decodes a CDR payload into a sample of a plain type (`out` may be a loaned sample).
+/// Little-endian payloads of the exact size are copied: every field, and of the fixed-size array
+/// only the entries the sample declares used (count, data_size; the rest of `out` is left as
+/// it is); others go through fastcdr. The error says what is wrong (size, header).
 Status decode_cdr(std::span<const std::byte> cdr, msg::Image& out);
 Status decode_cdr(std::span<const std::byte> cdr, msg::EventPacket& out);
 Status decode_cdr(std::span<const std::byte> cdr, msg::TriggerPacket& out);
