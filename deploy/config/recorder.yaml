@@ -12,6 +12,9 @@ dds:
   domain_id: 0                  # DDS domain (0..232)
   profiles_file: ../dds/evfuse_profiles.xml   # relative to this file
   participant_profile: evfuse_local           # see deploy/dds/evfuse_profiles.xml
+  realtime_priority: 0          # SCHED_FIFO priority (1..99) of the DDS threads that receive and
+                                # stamp samples (log time); 0: normal scheduling. Needs
+                                # CAP_SYS_NICE or LimitRTPRIO= in the unit; refused: a warning
 input:
   topics: []                    # TOPIC (an evfuse default topic name) or TOPIC:TYPE (TYPE: Image,
                                 # EventPacket, TriggerPacket, DetectionList, FusedObjectList,

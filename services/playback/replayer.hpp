@@ -30,6 +30,11 @@ struct ReplayOptions {
   std::optional<Nanoseconds> duration;       ///< replay at most this much recorded time
   std::map<std::string, std::string> remap;  ///< recorded topic -> published topic
   Nanoseconds wait_for_subscribers{0};       ///< wait up to this long for a reader on every topic
+  /// Spin (yielding) this long before each due time instead of sleeping to it: a timed sleep
+  /// wakes up late by up to a few ms; 0 sleeps only (no busy core between messages).
+  Nanoseconds spin = std::chrono::milliseconds(2);
+  /// SCHED_FIFO priority (1..99) of the thread that sends on schedule; 0: normal scheduling.
+  int realtime_priority = 0;
 };
 
 /// @brief Counters of one published topic.
@@ -52,6 +57,10 @@ struct ReplayStats {
   double wall_s = 0;
   double recorded_s = 0;       ///< span of the selected part of the recording
   double max_lateness_ms = 0;  ///< worst publish time behind schedule
+  double lateness_p50_ms = 0;  ///< median publish time behind schedule (10 us resolution)
+  double lateness_p95_ms = 0;
+  bool realtime = false;       ///< the dispatcher ran at SCHED_FIFO
+  std::string realtime_error;  ///< why SCHED_FIFO was refused, when it was asked for
   bool stopped = false;        ///< ended by the stop flag, not by the end of the recording
 };
 

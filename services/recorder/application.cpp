@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "evfuse/core/thread_priority.hpp"
 #include "evfuse/dds/subscriber.hpp"
 #include "evfuse/dds/waitset.hpp"
 #include "evfuse/service/report.hpp"
@@ -49,6 +50,16 @@ std::size_t encode(const Msg& m, std::vector<std::byte>& buf) {
   }
 }
 
+/// @brief When Fast DDS received the sample (its reception timestamp, on the common clock), so
+/// that the time this thread spent on other topics' samples is not in the log time; `taken` when
+/// the stamp is missing or not before it.
+Timestamp receive_time(const eprosima::fastdds::dds::SampleInfo& info, Timestamp taken) {
+  const auto& t = info.reception_timestamp;
+  const Timestamp received =
+      from_wire_ns(static_cast<std::uint64_t>(t.seconds()) * 1'000'000'000u + t.nanosec());
+  return received.time_since_epoch().count() > 0 && received <= taken ? received : taken;
+}
+
 template <class PubSubType>
 class TypedInput final : public Input {
  public:
@@ -63,7 +74,7 @@ class TypedInput final : public Input {
     for (std::size_t i = 0; i < batch->size(); ++i) {
       const auto& m = (*batch)[i];
       Sample s{.channel = channel_,
-               .log_time = now,
+               .log_time = receive_time(batch->info(i), now),
                .publish_time = stamp_of(m.header().stamp_ns()),
                .sequence = static_cast<std::uint32_t>(m.header().seq()),
                .bytes = core.acquire()};
@@ -207,13 +218,17 @@ int record(const Params& p, service::Runtime& rt, double progress_s) {
   for (const auto& t : specs.value()) channels.push_back(channel_spec(t));
   RecorderCore core(p.output, channels);
   std::vector<std::unique_ptr<Input>> inputs;
-  for (std::size_t i = 0; i < specs->size(); ++i) {
-    auto in = make_input_of(rt, (*specs)[i], i);
-    if (!in) {
-      rt.log().error("{}", in.error().message);
-      return service::kExitStartup;
+  {
+    // Data-sharing readers get their own listener thread, which stamps reception: real-time too.
+    const ScopedRealtime realtime(rt.realtime_priority());
+    for (std::size_t i = 0; i < specs->size(); ++i) {
+      auto in = make_input_of(rt, (*specs)[i], i);
+      if (!in) {
+        rt.log().error("{}", in.error().message);
+        return service::kExitStartup;
+      }
+      inputs.push_back(std::move(in.value()));
     }
-    inputs.push_back(std::move(in.value()));
   }
   if (Status s = core.start(CommonClock::now()); !s) {
     rt.log().error("{}", s.error().message);

@@ -1,5 +1,7 @@
 #include "recorder/recorder_core.hpp"
 
+#include "evfuse/core/thread_priority.hpp"
+
 #include <cstdio>
 #include <ctime>
 #include <utility>
@@ -117,6 +119,7 @@ void RecorderCore::add_source_drops(std::size_t channel, std::uint64_t n) {
 }
 
 void RecorderCore::writer_loop() {
+  use_normal_scheduling();  // compression never competes with the real-time receive threads
   std::deque<Sample> batch;
   for (;;) {
     {

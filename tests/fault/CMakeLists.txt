@@ -19,7 +19,8 @@ add_dependencies(test_soak evfuse-event_driver evfuse-event_frames evfuse-calibr
 # Every service of a running pipeline SIGKILLed in turn, reported stale by the health monitor and
 # restarted (as systemd would) while the others keep running.
 evfuse_add_test(test_kill_each SOURCES test_kill_each.cpp
-                LIBS evfuse_core nlohmann_json::nlohmann_json LABELS integration TIMEOUT 600)
+                LIBS evfuse_core evfuse_dds nlohmann_json::nlohmann_json LABELS integration
+                TIMEOUT 600)
 add_dependencies(test_kill_each evfuse-event_driver evfuse-event_frames evfuse-calibration
                  evfuse-rgb_capture evfuse-motion evfuse-detector evfuse-health_monitor
                  evfuse-blend evfuse-fusion evfuse-recorder)

@@ -75,6 +75,16 @@ TEST(ConfigErrors, NegativeRate) {
                          ": key 'service.health_rate_hz': expected a value in [0.01, 100], got -2");
 }
 
+TEST(ConfigErrors, RealtimePriorityBeyondSchedFifo) {
+  TempDir dir;
+  const auto text = replace(good_config(), "  participant_profile: evfuse_local",
+                            "  participant_profile: evfuse_local\n  realtime_priority: 100");
+  const auto o = run_with(dir, text);
+  expect_one_line(o, (dir.path / "health_monitor.yaml").string() + ":" +
+                         std::to_string(line_of(text, "realtime_priority")) +
+                         ": key 'dds.realtime_priority': expected a value in [0, 99], got 100");
+}
+
 TEST(ConfigErrors, MissingFile) {
   auto p = start({service_binary("health_monitor"), "--config", "/nonexistent/x.yaml"});
   EXPECT_EQ(p.wait(std::chrono::milliseconds(10000)), 2);

@@ -44,8 +44,9 @@ Subprocess publisher(const std::string& prefix, const fs::path& expect, int coun
 }
 
 Subprocess recorder(const std::vector<std::string>& topics, const fs::path& out) {
+  // Real-time DDS threads stamp the log times (refused without CAP_SYS_NICE: a warning).
   return start({kEvfuse, "record", "--topics", joined(topics), "--out", out.string(), "--profiles",
-                kProfiles, "--progress", "0"});
+                kProfiles, "--progress", "0", "--rt-priority", "5"});
 }
 
 /// @brief Records `count` samples per type published under `prefix` into `out`.
@@ -122,7 +123,8 @@ TEST(RecordReplay, ReplayedIntoASecondRecordingIsPayloadEqualWithTheSameTiming) 
   record_samples(prefix, dir.path / "a.mcap", dir.path / "expect.json", 20);
   auto rec = recorder(topics_of(prefix), dir.path / "b.mcap");
   auto replay = start({kEvfuse, "replay", (dir.path / "a.mcap").string(), "--profiles", kProfiles,
-                       "--wait-for-subscribers", "15", "--json", "-q"});
+                       "--wait-for-subscribers", "15", "--json", "-q", "--spin-ms", "1",
+                       "--rt-priority", "10"});
   ASSERT_EQ(replay.wait(milliseconds(60000)), 0) << replay.err();
   const auto rep = nlohmann::json::parse(replay.out());
   EXPECT_EQ(rep["published"], 140);
@@ -159,10 +161,16 @@ TEST(RecordReplay, ReplayedIntoASecondRecordingIsPayloadEqualWithTheSameTiming) 
   const double p50 = deviation_ms[deviation_ms.size() / 2];
   const double p95 = deviation_ms[deviation_ms.size() * 95 / 100];
   std::cout << "replay timing deviation from the recording: p50 " << p50 << " ms, p95 " << p95
-            << " ms, max " << deviation_ms.back() << " ms; replay max lateness "
-            << rep.value("max_lateness_ms", -1.0) << " ms\n";
-  EXPECT_LE(p50, 3.0);   // idle machine: ~1 ms (README); the suite runs two tests at once
-  EXPECT_LE(p95, 15.0);  // a 6.9 MB image takes ~1 ms to publish
+            << " ms, max " << deviation_ms.back() << " ms; the replay's own lateness p50 "
+            << rep.value("lateness_p50_ms", -1.0) << " ms, p95 "
+            << rep.value("lateness_p95_ms", -1.0) << " ms, max "
+            << rep.value("max_lateness_ms", -1.0) << " ms"
+            << (rep.value("realtime", false) ? " (SCHED_FIFO)" : " (normal scheduling)") << "\n";
+  // Idle machine (README): deviation p50 ~0.1 ms, p95 0.2-1.3 ms; the suite runs two tests at once.
+  EXPECT_LE(p50, 3.0);
+  EXPECT_LE(p95, 15.0);
+  EXPECT_LE(rep.value("lateness_p50_ms", 99.0), 2.0);
+  EXPECT_LE(rep.value("lateness_p95_ms", 99.0), 10.0);
 }
 
 TEST(RecordReplay, ReplaySelectsRemapsCutsScalesAndLoops) {

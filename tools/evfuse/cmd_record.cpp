@@ -21,7 +21,7 @@ struct RecordOptions {
   std::vector<std::string> topics;
   std::string out, config, profiles, compression, report;
   double duration_s = 0;
-  int domain = -1;
+  int domain = -1, rt_priority = -1;
   double progress_s = 1;
 };
 
@@ -48,6 +48,7 @@ Result<recorder::Params> load_params(const RecordOptions& o, const fs::path& con
   p.output.timestamped = false;
   if (!o.profiles.empty()) p.dds.profiles_file = fs::absolute(o.profiles);
   if (o.domain >= 0) p.dds.domain_id = o.domain;
+  if (o.rt_priority >= 0) p.dds.realtime_priority = o.rt_priority;
   if (!o.compression.empty()) {
     p.compression = o.compression;
     if (auto c = io::mcap::parse_compression(o.compression)) p.output.writer.compression = *c;
@@ -100,6 +101,10 @@ void add_record(CLI::App& app, int& exit_code) {
   cmd->add_option("-c,--config", o->config,
                   "recorder YAML (default: the installed or source deploy/config/recorder.yaml)");
   cmd->add_option("--profiles", o->profiles, "Fast DDS XML profiles (default: the YAML's)");
+  cmd->add_option("--rt-priority", o->rt_priority,
+                  "SCHED_FIFO priority of the DDS threads that receive and stamp samples "
+                  "(1..99, 0: normal; default: the YAML's dds.realtime_priority)")
+      ->check(CLI::Range(0, 99));
   cmd->add_option("--domain", o->domain, "DDS domain (default: the YAML's)")
       ->check(CLI::Range(0, 232));
   cmd->add_option("--compression", o->compression, "zstd | none (default: the YAML's)");

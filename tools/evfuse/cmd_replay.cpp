@@ -16,8 +16,8 @@ namespace {
 struct ReplayCli {
   std::string file, profiles, participant = "evfuse_local";
   std::vector<std::string> topics, remap;
-  double rate = 1, start_s = 0, duration_s = 0, wait_s = 0;
-  int domain = 0;
+  double rate = 1, start_s = 0, duration_s = 0, wait_s = 0, spin_ms = 2;
+  int domain = 0, rt_priority = 0;
   bool loop = false, json = false, quiet = false;
 };
 
@@ -37,6 +37,8 @@ Result<playback::ReplayOptions> options_of(const ReplayCli& c) {
   o.start = from_seconds(c.start_s);
   if (c.duration_s > 0) o.duration = from_seconds(c.duration_s);
   o.wait_for_subscribers = from_seconds(c.wait_s);
+  o.spin = from_seconds(c.spin_ms / 1e3);
+  o.realtime_priority = c.rt_priority;
   for (const std::string& r : c.remap) {
     const auto eq = r.find('=');
     if (eq == std::string::npos || eq == 0 || eq + 1 == r.size()) {
@@ -61,6 +63,9 @@ nlohmann::ordered_json report_json(const playback::ReplayStats& s) {
           {"recorded_s", s.recorded_s},
           {"wall_s", s.wall_s},
           {"max_lateness_ms", s.max_lateness_ms},
+          {"lateness_p50_ms", s.lateness_p50_ms},
+          {"lateness_p95_ms", s.lateness_p95_ms},
+          {"realtime", s.realtime},
           {"stopped", s.stopped},
           {"topics", topics}};
 }
@@ -88,6 +93,10 @@ int run_replay(const ReplayCli& c) {
   if (!r) {
     std::cerr << "evfuse replay: " << r.error().message << std::endl;
     return 2;
+  }
+  if (!r->realtime_error.empty()) {
+    std::cerr << "evfuse replay: warning: " << r->realtime_error << "; normal scheduling"
+              << std::endl;
   }
   if (c.json) std::cout << report_json(r.value()).dump(2) << std::endl;
   if (!c.quiet) {
@@ -121,6 +130,15 @@ void add_replay(CLI::App& app, int& exit_code) {
   cmd->add_option("--wait-for-subscribers", c->wait_s,
                   "wait up to this many seconds for a reader on every topic before starting")
       ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--spin-ms", c->spin_ms,
+                  "wait the last N ms before each due time by spinning, not sleeping: "
+                  "sub-ms timing for a core's time; 0 sleeps only")
+      ->check(CLI::Range(0.0, 50.0))
+      ->capture_default_str();
+  cmd->add_option("--rt-priority", c->rt_priority,
+                  "send on schedule from a SCHED_FIFO thread of this priority (1..99; needs "
+                  "CAP_SYS_NICE or LimitRTPRIO; refused: a warning, normal scheduling)")
+      ->check(CLI::Range(0, 99));
   cmd->add_option("--profiles", c->profiles, "Fast DDS XML profiles (default: deploy/dds)");
   cmd->add_option("--participant-profile", c->participant, "participant profile (evfuse_local)");
   cmd->add_option("--domain", c->domain, "DDS domain")->check(CLI::Range(0, 232));

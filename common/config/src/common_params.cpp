@@ -33,11 +33,13 @@ DdsSection DdsSection::from_yaml(const Node& n) {
   d.domain_id = n.get<int>("domain_id");
   d.profiles_file = n.get_path("profiles_file");
   d.participant_profile = n.get<std::string>("participant_profile");
+  if (n.has("realtime_priority")) d.realtime_priority = n.get<int>("realtime_priority");
   return d;
 }
 
 void DdsSection::validate(Issues& issues, const std::string& prefix) const {
   require_range(issues, prefix + ".domain_id", domain_id, 0, 232);
+  require_range(issues, prefix + ".realtime_priority", realtime_priority, 0, 99);
   if (!std::filesystem::exists(profiles_file)) {
     issues.push_back({prefix + ".profiles_file", "file not found: " + profiles_file.string()});
   }

@@ -5,6 +5,7 @@
 
 #include <spdlog/sinks/stdout_color_sinks.h>
 
+#include "evfuse/core/thread_priority.hpp"
 #include "evfuse/dds/datasharing_failure.hpp"
 #include "evfuse/dds/publisher.hpp"
 #include "evfuse/dds/shm_cleanup.hpp"
@@ -67,8 +68,17 @@ Result<std::unique_ptr<Runtime>> Runtime::create(const config::ServiceSection& s
   for (const auto& f : dds::clean_stale_shared_memory()) {
     rt->log().warn("removed stale shared-memory file {}", f);
   }
-  auto participant = dds::Participant::create(
-      {dds_cfg.domain_id, dds_cfg.profiles_file, dds_cfg.participant_profile, service.name});
+  rt->realtime_priority_ = dds_cfg.realtime_priority;
+  auto participant = [&] {
+    const ScopedRealtime realtime(dds_cfg.realtime_priority);  // its threads inherit the policy
+    if (!realtime.error().empty()) {
+      rt->log().warn("dds.realtime_priority: {}; DDS threads on normal scheduling",
+                     realtime.error());
+      rt->realtime_priority_ = 0;
+    }
+    return dds::Participant::create(
+        {dds_cfg.domain_id, dds_cfg.profiles_file, dds_cfg.participant_profile, service.name});
+  }();
   if (!participant) return participant.error();
   rt->participant_ = participant.value();
   auto pub =

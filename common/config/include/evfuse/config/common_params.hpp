@@ -26,6 +26,9 @@ struct DdsSection {
   int domain_id = 0;
   std::filesystem::path profiles_file;  ///< Relative paths resolve against the YAML file.
   std::string participant_profile;
+  /// SCHED_FIFO priority (1..99) of the participant's own threads (receive, events), so that
+  /// samples are received and stamped on time on a busy machine; 0 (default): normal scheduling.
+  int realtime_priority = 0;
 
   static DdsSection from_yaml(const Node& n);
   void validate(Issues& issues, const std::string& prefix) const;

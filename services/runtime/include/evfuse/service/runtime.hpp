@@ -47,6 +47,9 @@ class Runtime {
   Runtime& operator=(const Runtime&) = delete;
 
   const std::shared_ptr<dds::Participant>& participant() const { return participant_; }
+  /// @brief dds.realtime_priority when it was granted, else 0: a service creating readers whose
+  /// listener threads should run real-time creates them inside a ScopedRealtime of it.
+  int realtime_priority() const { return realtime_priority_; }
   HealthCounters& health() { return health_; }
   spdlog::logger& log() { return *logger_; }
 
@@ -76,6 +79,7 @@ class Runtime {
   std::shared_ptr<spdlog::logger> logger_;
   std::optional<InstanceLock> instance_;  // outlives the participant
   std::shared_ptr<dds::Participant> participant_;
+  int realtime_priority_ = 0;
   struct HealthWriter;
   std::unique_ptr<HealthWriter> health_writer_;
   HealthCounters health_;
