@@ -13,6 +13,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "evfuse/core/stats.hpp"
 #include "evfuse/core/thread_priority.hpp"
 #include "evfuse/dds/participant.hpp"
 #include "evfuse/dds/publisher.hpp"
@@ -398,8 +399,9 @@ class Dispatch {
 
   std::uint64_t messages() const { return messages_; }
 
-  /// @brief Lateness quantile q (0..1) over every message sent on a schedule, in ms.
-  double lateness_ms(double q) const { return lateness_.quantile(q); }
+  /// @brief Lateness quantile q (0..1) over the messages sent on a schedule (the first 2^20 of
+  /// them), in ms.
+  double lateness_ms(double q) { return quantile(lateness_ms_, q); }
 
  private:
   /// Handed over this long before it is due: time to decode a large sample, short enough that the
@@ -410,32 +412,7 @@ class Dispatch {
   static constexpr auto kStartLead = std::chrono::milliseconds(200);
   /// How late a timed sleep may wake up here (p99 ~3 ms on a 2-core VM).
   static constexpr auto kWakeSlack = std::chrono::milliseconds(4);
-
-  /// @brief Lateness histogram: 10 us bins up to 100 ms (the last bin holds the rest).
-  class Histogram {
-   public:
-    void add(double ms) {
-      const double bin = std::clamp(ms / kBinMs, 0.0, static_cast<double>(kBins - 1));
-      ++bins_[static_cast<std::size_t>(bin)];
-      ++count_;
-    }
-    double quantile(double q) const {
-      if (count_ == 0) return 0;
-      const auto rank = static_cast<std::uint64_t>(q * static_cast<double>(count_ - 1));
-      std::uint64_t seen = 0;
-      for (std::size_t i = 0; i < kBins; ++i) {
-        seen += bins_[i];
-        if (seen > rank) return (static_cast<double>(i) + 0.5) * kBinMs;
-      }
-      return static_cast<double>(kBins) * kBinMs;
-    }
-
-   private:
-    static constexpr double kBinMs = 0.01;
-    static constexpr std::size_t kBins = 10000;
-    std::vector<std::uint64_t> bins_ = std::vector<std::uint64_t>(kBins);
-    std::uint64_t count_ = 0;
-  };
+  static constexpr std::size_t kMaxLatenessSamples = 1u << 20;
 
   struct Pending {
     std::optional<SteadyClock::time_point> due;  // none at rate 0
@@ -472,7 +449,7 @@ class Dispatch {
       const double late_ms =
           std::chrono::duration<double, std::milli>(SteadyClock::now() - *p.due).count();
       stats_.max_lateness_ms = std::max(stats_.max_lateness_ms, late_ms);
-      lateness_.add(late_ms);
+      if (lateness_ms_.size() < kMaxLatenessSamples) lateness_ms_.push_back(late_ms);
     }
     TopicReplayStats& t = stats_.topics[outs_.recorded_topic.at(p.channel)];
     if (lanes_.at(p.channel)->send_next()) {
@@ -505,7 +482,7 @@ class Dispatch {
   SteadyClock::time_point pass0_{};
   Timestamp start_{};
   std::uint64_t messages_ = 0;
-  Histogram lateness_;
+  std::vector<double> lateness_ms_;
 };
 
 }  // namespace

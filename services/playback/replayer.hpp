@@ -57,7 +57,7 @@ struct ReplayStats {
   double wall_s = 0;
   double recorded_s = 0;       ///< span of the selected part of the recording
   double max_lateness_ms = 0;  ///< worst publish time behind schedule
-  double lateness_p50_ms = 0;  ///< median publish time behind schedule (10 us resolution)
+  double lateness_p50_ms = 0;  ///< median publish time behind schedule
   double lateness_p95_ms = 0;
   bool realtime = false;       ///< the dispatcher ran at SCHED_FIFO
   std::string realtime_error;  ///< why SCHED_FIFO was refused, when it was asked for

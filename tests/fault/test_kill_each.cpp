@@ -18,16 +18,23 @@ namespace {
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
-/// @brief Waits until `text` appears in the monitor's stderr after `from` (a byte offset).
-bool monitor_says(Subprocess& monitor, const std::string& text, std::size_t from,
-                  std::chrono::seconds timeout) {
+/// @brief Polls the monitor's stderr until `seen(err)` is true or `timeout` passes.
+template <class Pred>
+bool poll_monitor(Subprocess& monitor, std::chrono::seconds timeout, Pred seen) {
   const auto until = Clock::now() + timeout;
   while (Clock::now() < until) {
-    const std::string err = monitor.err();
-    if (err.size() > from && err.find(text, from) != std::string::npos) return true;
+    if (seen(monitor.err())) return true;
     std::this_thread::sleep_for(milliseconds(100));
   }
   return false;
+}
+
+/// @brief Waits until `text` appears in the monitor's stderr after `from` (a byte offset).
+bool monitor_says(Subprocess& monitor, const std::string& text, std::size_t from,
+                  std::chrono::seconds timeout) {
+  return poll_monitor(monitor, timeout, [&](const std::string& err) {
+    return err.size() > from && err.find(text, from) != std::string::npos;
+  });
 }
 
 /// @brief The Fast DDS 2.9.1 assertion a participant can hit while it is deleted, when a remote
@@ -41,9 +48,7 @@ bool fastdds_lease_assertion(const std::string& err) {
 /// STALE (the monitor prints "<name> <state> ..." every report_period_s).
 bool monitor_reports_live(Subprocess& monitor, const std::string& name, std::size_t from,
                           std::chrono::seconds timeout) {
-  const auto until = Clock::now() + timeout;
-  while (Clock::now() < until) {
-    const std::string err = monitor.err();
+  return poll_monitor(monitor, timeout, [&](const std::string& err) {
     for (std::size_t at = err.find(name + " ", from); at != std::string::npos;
          at = err.find(name + " ", at + 1)) {
       const std::size_t state = err.find_first_not_of(' ', at + name.size());
@@ -52,9 +57,8 @@ bool monitor_reports_live(Subprocess& monitor, const std::string& name, std::siz
         return true;
       }
     }
-    std::this_thread::sleep_for(milliseconds(100));
-  }
-  return false;
+    return false;
+  });
 }
 
 struct Running {
