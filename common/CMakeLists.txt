@@ -2,7 +2,7 @@
 add_subdirectory(core)
 add_subdirectory(config)
 set(EVFUSE_SKIP_MODULES "" CACHE STRING "common/ modules to leave out (development only)")
-foreach(module match geometry io events vision calib detect fusion eval sim)
+foreach(module match geometry io events vision calib detect fusion eval sim dataset)
   if(module IN_LIST EVFUSE_SKIP_MODULES)
     continue()
   endif()

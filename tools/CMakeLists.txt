@@ -30,7 +30,7 @@ target_sources(evfuse PRIVATE evfuse/cmd_eval.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_eval)
 
 # evfuse frames: the event_frames service's frames offline (its testable core).
-target_sources(evfuse PRIVATE evfuse/cmd_frames.cpp)
+target_sources(evfuse PRIVATE evfuse/cmd_frames.cpp evfuse/frames_at_stamps.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_event_frames_core)
 
 # evfuse detect and evfuse bench detect: the detector service's core (common/detect). The bench's
@@ -64,6 +64,11 @@ target_compile_definitions(evfuse PRIVATE
 target_sources(evfuse PRIVATE evfuse/cmd_fuse.cpp evfuse/cmd_motion.cpp evfuse/cmd_viz.cpp
                evfuse/cmd_bench_fusion.cpp evfuse/cmd_blend.cpp)
 target_link_libraries(evfuse PRIVATE evfuse_fusion evfuse_match)
+
+# evfuse label: the dataset tooling (common/dataset) over the detector, motion, event_frames and
+# blend stages.
+target_sources(evfuse PRIVATE evfuse/cmd_label.cpp)
+target_link_libraries(evfuse PRIVATE evfuse_dataset)
 
 # evfuse record, replay, mcap info|export|recover and listen: the recorder service's code
 # (services/recorder) and services/playback.

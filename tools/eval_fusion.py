@@ -16,7 +16,9 @@ For every scene (day, night-lit, night-dark) and seed (default 1001..1003, never
 Writes OUT/report.md (Markdown tables), OUT/reports.json, OUT/plots/ and OUT/ablation_stlf_c.png.
 
 Usage: /usr/bin/python3 tools/eval_fusion.py --evfuse build/tools/evfuse [--out eval-fusion]
-         [--seeds 1001 1002 1003] [--jobs 2]
+         [--seeds 1001 1002 1003] [--jobs 2] [--ef-model NAME=MODEL.onnx ...]
+`--ef-model` adds a method: that model on the blends at the ef detector's settings (e.g. EF-1 and
+EF-2, trained on `evfuse label` pseudo-labels by tools/train_detector.py --set ef1 / ef2).
 """
 
 import argparse
@@ -67,13 +69,16 @@ def prepare(evfuse, folder, scene, seed):
     return folder
 
 
-def detect_and_fuse(evfuse, folder, threads):
+def detect_and_fuse(evfuse, folder, threads, ef_models=()):
     ts = f"{folder}/rgb_timestamps.csv"
     models = f"{ROOT}/deploy/models"
-    for kind, images, model in (("rgb", "rgb", "rgb"), ("eb", "eb", "eb"), ("ef", "ef", "rgb")):
+    runs = [("rgb", "rgb", f"{models}/rgb.onnx", "rgb"), ("eb", "eb", f"{models}/eb.onnx", "eb"),
+            ("ef", "ef", f"{models}/rgb.onnx", "ef")]
+    runs += [(name, "ef", os.path.abspath(path), "ef") for name, path in ef_models]
+    for name, images, model, kind in runs:
         run([evfuse, "detect", "--config", f"{ROOT}/deploy/config/detector_{kind}.yaml",
-             "--model", f"{models}/{model}.onnx", "--images", f"{folder}/{images}",
-             "--timestamps", ts, "--threads", threads, "--out", f"{folder}/det_{kind}.json",
+             "--model", model, "--images", f"{folder}/{images}",
+             "--timestamps", ts, "--threads", threads, "--out", f"{folder}/det_{name}.json",
              "--quiet"])
     common = ["--rgb", f"{folder}/det_rgb.json", "--eb", f"{folder}/det_eb.json", "--motion",
               f"{folder}/motion", "--quiet"]
@@ -223,7 +228,11 @@ def main():
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--conf", type=float, default=0.3)
+    ap.add_argument("--ef-model", nargs="*", default=[], help="NAME=MODEL.onnx on the blends")
     a = ap.parse_args()
+    ef_models = [tuple(m.split("=", 1)) for m in a.ef_model]
+    if any(len(m) != 2 for m in ef_models):
+        sys.exit("eval_fusion: --ef-model expects NAME=MODEL.onnx")
     evfuse = os.path.abspath(a.evfuse)
     os.makedirs(a.out, exist_ok=True)
     work = [(os.path.join(a.out, "scenes", f"{s}_{seed}"), s, seed)
@@ -232,14 +241,15 @@ def main():
     with concurrent.futures.ThreadPoolExecutor(a.jobs) as pool:
         folders = list(pool.map(lambda w: prepare(evfuse, *w), work))
         print(f"eval_fusion: {len(folders)} scenes ready", file=sys.stderr)
-        list(pool.map(lambda f: detect_and_fuse(evfuse, f, a.threads), folders))
+        list(pool.map(lambda f: detect_and_fuse(evfuse, f, a.threads, ef_models), folders))
     print("eval_fusion: detected and fused", file=sys.stderr)
     merged = os.path.join(a.out, "merged")
     os.makedirs(merged, exist_ok=True)
     gt = merge(folders, "labels_rgb.json", os.path.join(merged, "gt.json"))
-    methods = [("RGB", "det_rgb.json"), ("EB", "det_eb.json"), ("EF", "det_ef.json"),
-               ("SLF-paper", "slf_paper.json"), ("STLF-paper", "stlf_paper.json"),
-               ("SLF", "slf.json"), ("STLF", "stlf.json")]
+    methods = [("RGB", "det_rgb.json"), ("EB", "det_eb.json"), ("EF", "det_ef.json")]
+    methods += [(name, f"det_{name}.json") for name, _ in ef_models]
+    methods += [("SLF-paper", "slf_paper.json"), ("STLF-paper", "stlf_paper.json"),
+                ("SLF", "slf.json"), ("STLF", "stlf.json")]
     preds = [(n, merge(folders, f, os.path.join(merged, f))) for n, f in methods]
     names = [n for n, _ in preds]
     result = evaluate(evfuse, gt, preds, a.conf, os.path.join(a.out, "plots"))

@@ -16,6 +16,13 @@ Run with Debian's interpreter (python3-torch, python3-onnx, python3-opencv):
   /usr/bin/python3 tools/train_detector.py --kind rgb --data SIM_DIR... --out deploy/models/rgb.onnx
 Each SIM_DIR is an `evfuse simulate --out` folder; `--kind eb` reads SIM_DIR/eb/ (written by
 `evfuse frames`) and keeps only the moving objects of labels_rgb.json.
+
+From pseudo-labels instead (`evfuse label --out DATASET`, the paper's way): the YOLO txt layout
+of one set of each dataset, its train split:
+  /usr/bin/python3 tools/train_detector.py --dataset DATASET... --set eb|rgb|ef1|ef2 --out M.onnx
+(`eb`: event frames in the event view with L-EB; `ef1`: blended frames with L-EB; `ef2`: blended
+frames with L-RGB; `rgb`: RGB frames with L-RGB). For `eb`, a box with fewer than --min-events
+event pixels is an ignore region, as with --kind eb.
 """
 
 import argparse
@@ -86,16 +93,75 @@ def load_dataset(dirs, kind, net_w, net_h, min_px, min_events):
                              cv2.IMREAD_COLOR)
             if img is None:
                 sys.exit(f"train_detector: cannot read {folder}/{name}")
-            lb, r, left, top = letterbox(img, net_w, net_h)
-            boxes = []
-            for c, x0, y0, x1, y1 in labels[name]:
-                if kind == "eb" and event_pixels(img, x0, y0, x1, y1) < min_events:
-                    c = -1
-                b = [x0 * r + left, y0 * r + top, x1 * r + left, y1 * r + top]
-                if min(b[2] - b[0], b[3] - b[1]) >= min_px or c < 0:
-                    boxes.append([c] + b)
-            images.append(cv2.cvtColor(lb, cv2.COLOR_BGR2RGB))
-            targets.append(np.array(boxes, dtype=np.float32).reshape(-1, 5))
+            lb, target = to_network(img, labels[name], net_w, net_h, min_px,
+                                    min_events if kind == "eb" else 0)
+            images.append(lb)
+            targets.append(target)
+    return np.stack(images), targets
+
+
+def to_network(img, boxes, net_w, net_h, min_px, min_events):
+    """The letterboxed RGB image and its (class, x0, y0, x1, y1) rows in network pixels; a box
+    with fewer than `min_events` event pixels (0: no check) becomes an ignore region (class -1),
+    a box smaller than `min_px` is dropped."""
+    lb, r, left, top = letterbox(img, net_w, net_h)
+    rows = []
+    for c, x0, y0, x1, y1 in boxes:
+        if min_events and event_pixels(img, x0, y0, x1, y1) < min_events:
+            c = -1
+        b = [x0 * r + left, y0 * r + top, x1 * r + left, y1 * r + top]
+        if min(b[2] - b[0], b[3] - b[1]) >= min_px or c < 0:
+            rows.append([c] + b)
+    return cv2.cvtColor(lb, cv2.COLOR_BGR2RGB), np.array(rows, dtype=np.float32).reshape(-1, 5)
+
+
+def read_yolo_txt(path):
+    """(class id, cx, cy, w, h) normalised, checked as evfuse's parser does (file:line errors)."""
+    rows = []
+    with open(path) as f:
+        for n, line in enumerate(f, 1):
+            fields = line.split()
+            if not fields:
+                continue
+            if len(fields) != 5:
+                sys.exit(f"train_detector: {path}:{n}: expected 5 fields, got {len(fields)}")
+            try:
+                c, vals = int(fields[0]), [float(v) for v in fields[1:]]
+            except ValueError:
+                sys.exit(f"train_detector: {path}:{n}: expected an integer class and 4 numbers")
+            if not 0 <= c < len(CLASSES) or not all(0 <= v <= 1 for v in vals):
+                sys.exit(f"train_detector: {path}:{n}: class or value out of range")
+            rows.append([c] + vals)
+    return rows
+
+
+def load_yolo(dirs, set_name, split, net_w, net_h, min_px, min_events):
+    """As load_dataset, from `evfuse label` datasets: DATASET/yolo/SET/{images,labels}/SPLIT."""
+    images, targets = [], []
+    for d in dirs:
+        with open(os.path.join(d, "yolo", "classes.txt")) as f:
+            names = f.read().split()
+        if names != CLASSES:
+            sys.exit(f"train_detector: {d}/yolo/classes.txt lists {names}, expected {CLASSES}")
+        label_dir = os.path.join(d, "yolo", set_name, "labels", split)
+        if not os.path.isdir(label_dir):
+            print(f"note: {label_dir} missing (no {split} frames in {d})", flush=True)
+            continue
+        for name in sorted(os.listdir(label_dir)):
+            stem = os.path.splitext(name)[0]
+            path = os.path.join(d, "yolo", set_name, "images", split, stem + ".png")
+            img = cv2.imread(path, cv2.IMREAD_COLOR)
+            if img is None:
+                sys.exit(f"train_detector: cannot read {path}")
+            h, w = img.shape[:2]
+            boxes = [(c, (cx - bw / 2) * w, (cy - bh / 2) * h, (cx + bw / 2) * w, (cy + bh / 2) * h)
+                     for c, cx, cy, bw, bh in read_yolo_txt(os.path.join(label_dir, name))]
+            lb, target = to_network(img, boxes, net_w, net_h, min_px,
+                                    min_events if set_name == "eb" else 0)
+            images.append(lb)
+            targets.append(target)
+    if not images:
+        sys.exit(f"train_detector: no {split} frames of set {set_name} in {dirs}")
     return np.stack(images), targets
 
 
@@ -314,8 +380,11 @@ def export(model, path, net_w, net_h):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--kind", choices=["rgb", "eb"], required=True)
-    ap.add_argument("--data", nargs="+", required=True, help="evfuse simulate folders")
+    ap.add_argument("--kind", choices=["rgb", "eb"], help="with --data")
+    ap.add_argument("--data", nargs="+", help="evfuse simulate folders")
+    ap.add_argument("--dataset", nargs="+", help="evfuse label folders (instead of --data)")
+    ap.add_argument("--set", choices=["eb", "rgb", "ef1", "ef2"], help="with --dataset")
+    ap.add_argument("--split", default="train", help="with --dataset: the split to train on")
     ap.add_argument("--out", required=True, help="ONNX file to write")
     ap.add_argument("--net", default="416x256", help="network input WxH (multiples of 32)")
     ap.add_argument("--width", type=float, default=1.0, help="channel multiplier")
@@ -330,6 +399,8 @@ def main():
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--max-minutes", type=float, default=40, help="stop training after this")
     a = ap.parse_args()
+    if bool(a.data) == bool(a.dataset) or (a.data and not a.kind) or (a.dataset and not a.set):
+        sys.exit("train_detector: give --data DIR... --kind K, or --dataset DIR... --set S")
     net_w, net_h = (int(v) for v in a.net.split("x"))
     if net_w % 32 or net_h % 32:
         sys.exit("train_detector: --net sides must be multiples of 32")
@@ -337,7 +408,11 @@ def main():
     torch.set_num_threads(a.threads)
     rng = np.random.default_rng(a.seed)
     t0 = time.time()
-    images, targets = load_dataset(a.data, a.kind, net_w, net_h, a.min_px, a.min_events)
+    if a.dataset:
+        images, targets = load_yolo(a.dataset, a.set, a.split, net_w, net_h, a.min_px,
+                                    a.min_events)
+    else:
+        images, targets = load_dataset(a.data, a.kind, net_w, net_h, a.min_px, a.min_events)
     labels = np.concatenate([t[:, 0] for t in targets]).astype(int)
     counts = np.bincount(labels[labels >= 0], minlength=len(CLASSES))
     print(f"{len(images)} images, boxes per class "
@@ -371,7 +446,7 @@ def main():
     export(model, a.out, net_w, net_h)
     classes = os.path.splitext(a.out)[0] + ".classes.yaml"
     with open(classes, "w") as f:
-        f.write("# Classes of " + os.path.basename(a.out) + " (evfuse simulate's seven).\n")
+        f.write("# Classes of " + os.path.basename(a.out) + " (the seven TUMTraf classes).\n")
         f.write("classes: [" + ", ".join(CLASSES) + "]\n")
     print(f"wrote {a.out} and {classes} in {(time.time() - t0) / 60:.1f} min")
 

@@ -14,6 +14,7 @@ evfuse_add_common_library(evfuse_io
   src/reader.cpp
   src/event_source.cpp
   src/openlabel.cpp
+  src/yolo.cpp
   src/mcap_writer.cpp
   src/mcap_reader.cpp
   src/mcap_recover.cpp)

@@ -25,7 +25,7 @@ target_compile_options(evfuse_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,
 evfuse_warnings(evfuse_io_fuzz)
 
 set(EVFUSE_FUZZERS "")
-foreach(name evt2 evt21 evt3 dat text header evt3_roundtrip openlabel mcap)
+foreach(name evt2 evt21 evt3 dat text header evt3_roundtrip openlabel mcap yolo)
   add_executable(fuzz_${name} fuzz_${name}.cpp)
   target_link_libraries(fuzz_${name} PRIVATE evfuse_io_fuzz)
   target_compile_options(fuzz_${name} PRIVATE ${EVFUSE_FUZZ_FLAGS})

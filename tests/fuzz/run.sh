@@ -10,7 +10,7 @@ shift || true
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 build="${root}/build-fuzz"
 data="${EVFUSE_SHARED_DATA_DIR:-${root}/../shared/data}/events"
-all=(evt3 evt2 evt21 dat text header evt3_roundtrip openlabel mcap)
+all=(evt3 evt2 evt21 dat text header evt3_roundtrip openlabel mcap yolo)
 fuzzers=("$@")
 [[ $# -eq 0 ]] && fuzzers=("${all[@]}")
 
@@ -59,6 +59,8 @@ for f in "${fuzzers[@]}"; do
     header) seed "${corpus}" "${data}"/*.raw "${data}"/*.dat ;;
     openlabel) mkdir -p "${corpus}" && cp "${root}"/tests/unit/io/data/openlabel/*.json "${corpus}/" ;;
     mcap) mkdir -p "${corpus}" && cp "${root}"/tests/fuzz/seeds/mcap/*.mcap "${corpus}/" ;;
+    yolo) mkdir -p "${corpus}"
+          printf '2 0.5 0.25 0.1 0.2\n0 0.000001 1 1 0.5\n\n' >"${corpus}/seed.txt" ;;
     text) mkdir -p "${corpus}"
           printf '# geometry 640x480\nt,x,y,p\n10 1 2 1\n11,3,4,0\n' >"${corpus}/seed.txt" ;;
   esac

@@ -63,6 +63,9 @@ if(TARGET evfuse-blend)
                         evfuse_config)
 endif()
 # evfuse fuse / motion / viz / bench fusion on OpenLABEL files and frames written by the test.
+# evfuse label on a simulated recording with the shipped rgb model (tests/integration/test_label_cli).
+evfuse_add_integration_test(test_label_cli TIMEOUT 600)
+target_link_libraries(test_label_cli PRIVATE evfuse_io opencv_imgcodecs opencv_core)
 evfuse_add_integration_test(test_fuse_cli)
 target_link_libraries(test_fuse_cli PRIVATE evfuse_io opencv_imgcodecs opencv_imgproc opencv_videoio)
 # Late fusion: evfuse-fusion fed by detections_replayer (a DDS peer process publishing OpenLABEL

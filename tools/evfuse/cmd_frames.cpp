@@ -8,9 +8,9 @@
 #include "commands.hpp"
 #include "evfuse/calib/config.hpp"
 #include "evfuse/config/document.hpp"
-#include "evfuse/io/event_source.hpp"
 #include "evfuse/vision/frame_source.hpp"
 #include "frame_builder.hpp"
+#include "frames_at_stamps.hpp"
 #include "params.hpp"
 #include "size_option.hpp"
 
@@ -68,8 +68,6 @@ struct FramesRun {
   std::uint64_t errors = 0;
 };
 
-Timestamp stamp_of(Microseconds t) { return Timestamp(std::chrono::duration_cast<Nanoseconds>(t)); }
-
 /// Writes each finished frame whose time is an RGB stamp as DIR/<frame name>.png.
 class FrameWriter {
  public:
@@ -96,49 +94,17 @@ class FrameWriter {
   std::size_t written_ = 0;
 };
 
-/// Feeds the whole recording through the service's FrameBuilder with a frame requested at
-/// every RGB stamp (common clock = sensor time).
+/// Every RGB stamp's frame written by FrameWriter (render_at_stamps()).
 Result<FramesRun> render(const FramesOptions& o, const event_frames::Params& params,
                          const std::vector<vision::FrameStamp>& stamps) {
-  io::FileEventSource::Params sp;
-  sp.path = o.events;
-  auto source = io::FileEventSource::open(sp);
-  if (!source) return source.error();
-  const auto geometry = (*source)->geometry();
-  if (geometry.width != params.sensor.width || geometry.height != params.sensor.height)
-    return Error{o.events + ": sensor " + std::to_string(geometry.width) + "x" +
-                 std::to_string(geometry.height) + ", the config's sensor is " +
-                 std::to_string(params.sensor.width) + "x" + std::to_string(params.sensor.height)};
-  event_frames::FrameBuilder builder(params);
   FrameWriter writer(o, stamps);
-  const event_frames::FrameBuilder::Sink sink = std::ref(writer);
-  std::vector<Event> events;
-  std::vector<TriggerEvent> triggers;
-  std::optional<Microseconds> begin;
-  for (bool more = true; more;) {
-    events.clear();
-    auto r = (*source)->next(events, triggers);
-    if (!r) return r.error();
-    more = *r;
-    triggers.clear();
-    if (events.empty()) continue;
-    if (!begin) {
-      begin = events.front().t;
-      builder.process(stamp_of(*begin), *begin, *begin, {}, sink);
-      for (const auto& s : stamps) builder.request(stamp_of(s.t));
-    }
-    const Microseconds end = events.back().t + Microseconds(1);
-    builder.process(stamp_of(*begin), *begin, end, events, sink);
-    begin = end;
-    if (!writer.status()) return writer.status().error();
-  }
-  if (begin)
-    builder.process(stamp_of(*begin), *begin,
-                    stamps.empty() ? *begin : std::max(*begin, stamps.back().t + Microseconds(1)),
-                    {}, sink);
+  std::vector<Microseconds> times;
+  for (const auto& s : stamps) times.push_back(s.t);
+  auto r =
+      render_at_stamps(o.events, params, times, std::ref(writer), [&] { return !writer.status(); });
+  if (!r) return r.error();
   if (!writer.status()) return writer.status().error();
-  return FramesRun{writer.written(), builder.counts().events, builder.counts().kept,
-                   (*source)->errors()};
+  return FramesRun{writer.written(), r->events, r->kept, r->errors};
 }
 
 int run(const FramesOptions& o) {

@@ -46,6 +46,8 @@ void add_fuse(CLI::App& app, int& exit_code);
 void add_motion(CLI::App& app, int& exit_code);
 /// @brief `evfuse blend`: Early Fusion of RGB and aligned event frame folders (cmd_blend.cpp).
 void add_blend(CLI::App& app, int& exit_code);
+/// @brief `evfuse label`: a pseudo-labelled dataset (triplets, L-RGB, L-EB, YOLO layout).
+void add_label(CLI::App& app, int& exit_code);
 /// @brief `evfuse viz`: fused objects drawn on RGB and/or event frames (cmd_viz.cpp).
 void add_viz(CLI::App& app, int& exit_code);
 /// @brief `evfuse bench fusion`: ms per frame of SLF and STLF, and of the assignment solver.

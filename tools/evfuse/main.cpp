@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   evfuse::cli::add_motion(app, exit_code);
   evfuse::cli::add_viz(app, exit_code);
   evfuse::cli::add_blend(app, exit_code);
+  evfuse::cli::add_label(app, exit_code);
   evfuse::cli::add_record(app, exit_code);
   evfuse::cli::add_replay(app, exit_code);
   evfuse::cli::add_mcap(app, exit_code);

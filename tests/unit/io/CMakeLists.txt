@@ -4,7 +4,7 @@ evfuse_add_test(test_io
   LIBS evfuse_io)
 
 # OpenLABEL reader/writer.
-target_sources(test_io PRIVATE test_openlabel.cpp)
+target_sources(test_io PRIVATE test_openlabel.cpp test_yolo.cpp)
 target_link_libraries(test_io PRIVATE nlohmann_json::nlohmann_json)
 
 # MCAP writer/reader/recover (tests are named mcap.*: ctest -R mcap).
