@@ -1,7 +1,10 @@
 #include "playback/export.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 
 #include <nlohmann/json.hpp>
@@ -39,22 +42,52 @@ class Sink {
   virtual Status finish(ExportReport& r) = 0;
 };
 
+/// @brief Common-clock stamps -> event sensor time, from every packet's (stamp, t_begin):
+/// interpolated between the packets around a stamp (any replay speed), at rate 1 after the last.
+class SensorClock {
+ public:
+  void add(std::int64_t stamp_us, Microseconds t_begin) {
+    anchors_.emplace_back(stamp_us, t_begin.count());
+  }
+  void sort() { std::sort(anchors_.begin(), anchors_.end()); }
+  bool empty() const { return anchors_.empty(); }
+  std::optional<std::int64_t> to_sensor(std::int64_t stamp_us) const {
+    auto next = std::upper_bound(anchors_.begin(), anchors_.end(),
+                                 std::pair{stamp_us, std::numeric_limits<std::int64_t>::max()});
+    if (next == anchors_.begin()) return std::nullopt;
+    const auto& [s0, t0] = *(next - 1);
+    if (next == anchors_.end() || next->first == s0) return t0 + (stamp_us - s0);
+    const double rate = double(next->second - t0) / double(next->first - s0);
+    return t0 + std::llround(rate * double(stamp_us - s0));
+  }
+
+ private:
+  std::vector<std::pair<std::int64_t, std::int64_t>> anchors_;  ///< (stamp us, sensor us)
+};
+
 class PngSink final : public Sink {
  public:
-  explicit PngSink(fs::path dir) : dir_(std::move(dir)), csv_(dir_ / "timestamps.csv") {
+  PngSink(fs::path dir, std::optional<SensorClock> clock)
+      : dir_(std::move(dir)), csv_(dir_ / "timestamps.csv"), clock_(std::move(clock)) {
     csv_ << "frame,t_us\n";
   }
   bool consume(std::span<const std::byte> cdr, ExportReport& r) override {
     if (!wire::decode_cdr(cdr, *msg_)) return false;
     cv::Mat image;
     if (wire::from_msg(*msg_, image) != wire::ImageCheck::kOk) return false;
+    std::optional<std::int64_t> t = stamp_us(wire::meta_of(*msg_).meta);
+    if (clock_) t = clock_->to_sensor(*t);
+    if (!t) {
+      ++r.unmapped;
+      return true;
+    }
     char name[32];
     std::snprintf(name, sizeof name, "%06llu.png", static_cast<unsigned long long>(r.messages));
     if (!cv::imwrite((dir_ / name).string(), image)) {
       error_ = "cannot write " + (dir_ / name).string();
       return false;
     }
-    csv_ << name << "," << stamp_us(wire::meta_of(*msg_).meta) << "\n";
+    csv_ << name << "," << *t << "\n";
     return true;
   }
   Status finish(ExportReport& r) override {
@@ -70,6 +103,7 @@ class PngSink final : public Sink {
   std::ofstream csv_;
   std::unique_ptr<wire::ImageMsg> msg_ = std::make_unique<wire::ImageMsg>();
   std::string error_;
+  std::optional<SensorClock> clock_;
 };
 
 class Evt3Sink final : public Sink {
@@ -200,12 +234,55 @@ class JsonlSink final : public Sink {
   std::ofstream out_;
 };
 
-Result<std::unique_ptr<Sink>> make_sink(const ExportOptions& o, wire::MsgType type,
-                                        ExportReport& r) {
+/// @brief The event topic's packets of `o.sensor_clock` as a SensorClock.
+Result<SensorClock> read_sensor_clock(const io::mcap::Reader& reader, const ExportOptions& o) {
+  bool found = false;
+  for (const auto& [id, c] : reader.info().channels) {
+    const auto schema = reader.info().schemas.find(c.channel.schema_id);
+    if (c.channel.topic == o.sensor_clock && schema != reader.info().schemas.end() &&
+        wire::msg_type_from_name(schema->second.name) == wire::MsgType::kEventPacket) {
+      found = true;
+    }
+  }
+  if (!found) {
+    return Error{"--sensor-clock: " + o.file.string() + " has no event-packet channel '" +
+                 o.sensor_clock + "'"};
+  }
+  SensorClock clock;
+  auto msg = std::make_unique<wire::EventPacketMsg>();
+  std::vector<Event> events;
+  io::mcap::ReadOptions ro;
+  ro.topics = {o.sensor_clock};
+  auto read = reader.read(ro, [&](const io::mcap::MessageRecord& m) {
+    events.clear();
+    if (!wire::decode_cdr(m.data, *msg)) return true;
+    if (const auto info = wire::from_msg(*msg, events))
+      clock.add(stamp_us(info->meta), info->t_begin);
+    return true;
+  });
+  if (!read) return read.error();
+  if (clock.empty()) return Error{"--sensor-clock '" + o.sensor_clock + "': no readable packet"};
+  clock.sort();
+  return clock;
+}
+
+Result<std::unique_ptr<Sink>> make_sink(const ExportOptions& o, const io::mcap::Reader& reader,
+                                        wire::MsgType type, ExportReport& r) {
+  if (!o.sensor_clock.empty() && type != wire::MsgType::kImage) {
+    return Error{"--sensor-clock: only for image topics ('" + o.topic + "' is " +
+                 std::string(wire::msg_type_info(type).name) + ")"};
+  }
   switch (type) {
-    case wire::MsgType::kImage:
+    case wire::MsgType::kImage: {
       r.format = "png";
-      return std::unique_ptr<Sink>(new PngSink(o.out_dir));
+      std::optional<SensorClock> clock;
+      if (!o.sensor_clock.empty()) {
+        auto c = read_sensor_clock(reader, o);
+        if (!c) return c.error();
+        clock = std::move(*c);
+      }
+      return std::unique_ptr<Sink>(new PngSink(o.out_dir, std::move(clock)));
+    }
     case wire::MsgType::kEventPacket:
       r.format = "evt3";
       return std::unique_ptr<Sink>(new Evt3Sink(o.out_dir / "events.raw"));
@@ -245,7 +322,7 @@ Result<ExportReport> export_topic(const ExportOptions& o) {
   ExportReport r;
   r.topic = o.topic;
   r.type = std::string(wire::msg_type_info(*type).name);
-  auto sink = make_sink(o, *type, r);
+  auto sink = make_sink(o, *reader, *type, r);
   if (!sink) return sink.error();
   io::mcap::ReadOptions ro;
   ro.topics = {o.topic};

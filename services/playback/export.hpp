@@ -21,6 +21,12 @@ struct ExportOptions {
   std::string topic;
   std::filesystem::path out_dir;    ///< created if missing
   std::filesystem::path class_map;  ///< "" = the TUMTraf classes (class names in OpenLABEL)
+  /// Images only: an event-packet topic of the same file whose packets (header stamp = common
+  /// time of t_begin) put each image's stamp on the event sensor's clock, so that timestamps.csv
+  /// and that topic's events.raw share one time base (what `evfuse label`, `frames` and
+  /// `calibrate` need). An image stamped before the first packet is skipped (ExportReport::
+  /// unmapped). "" = the common clock (the header stamp).
+  std::string sensor_clock;
 };
 
 /// @brief What was exported.
@@ -31,6 +37,7 @@ struct ExportReport {
   std::uint64_t messages = 0;
   std::uint64_t errors = 0;                  ///< messages that did not decode (skipped)
   std::uint64_t events = 0;                  ///< events exported (EVT 3.0)
+  std::uint64_t unmapped = 0;                ///< images before the first packet (sensor_clock)
   std::vector<std::filesystem::path> files;  ///< the main output (the frames: their folder)
 };
 

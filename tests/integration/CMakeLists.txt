@@ -66,6 +66,10 @@ endif()
 # evfuse label on a simulated recording with the shipped rgb model (tests/integration/test_label_cli).
 evfuse_add_integration_test(test_label_cli TIMEOUT 600)
 target_link_libraries(test_label_cli PRIVATE evfuse_io opencv_imgcodecs opencv_core)
+if(TARGET evfuse-rgb_capture AND TARGET evfuse-event_driver)
+  add_dependencies(test_label_cli evfuse-rgb_capture evfuse-event_driver)
+  target_compile_definitions(test_label_cli PRIVATE EVFUSE_HAVE_REPLAY_SERVICES=1)
+endif()
 evfuse_add_integration_test(test_fuse_cli)
 target_link_libraries(test_fuse_cli PRIVATE evfuse_io opencv_imgcodecs opencv_imgproc opencv_videoio)
 # Late fusion: evfuse-fusion fed by detections_replayer (a DDS peer process publishing OpenLABEL

@@ -9,7 +9,11 @@
 //     each set, normalised; the manifest's counts are those of the label files; the labels read
 //     back through `evfuse eval` against the simulator's ground truth: CAR AP50 of L-RGB >= 0.8,
 //     of L-EB >= 0.7;
-// (c) bad input (a calibration that maps the event view outside the RGB image, a recording
+// (c) from an MCAP recording: the same recording replayed over DDS by evfuse-rgb_capture and
+//     evfuse-event_driver (shared start), recorded by `evfuse record`, exported with
+//     `evfuse mcap export --sensor-clock` (image stamps on the events' sensor clock) and labelled
+//     gives the stamps and labels of the file-based dataset;
+// (d) bad input (a calibration that maps the event view outside the RGB image, a recording
 //     without motion, a missing model, an existing --out, a bad --split or --scenario): one line,
 //     exit 2, no --out folder and no staging folder.
 #include <algorithm>
@@ -17,6 +21,9 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
+
+#include <signal.h>
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -297,6 +304,102 @@ TEST_F(Label, PseudoLabelsReadBackThroughEvalAgainstTheSimulatorsLabels) {
   EXPECT_GE(ap_rgb, 0.8);
   EXPECT_GE(ap_eb, 0.7);
 }
+
+#ifdef EVFUSE_HAVE_REPLAY_SERVICES
+/// The services' YAML with `edits` (from -> to) applied, written into `dir`.
+fs::path edited_config(const fs::path& dir, const std::string& name,
+                       const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string s = read_text(kConfigDir + "/" + name + ".yaml");
+  for (const auto& [from, to] : edits) s = replace_once(s, from, to);
+  std::ofstream(dir / (name + ".yaml")) << s;
+  return dir / (name + ".yaml");
+}
+
+TEST_F(Label, FromAnMcapRecordingGivesTheStampsAndLabelsOfTheFiles) {
+  const fs::path dir = root_ / "mcap";
+  fs::create_directories(dir);
+  const std::string rgb_topic = unique("rgb"), ev_topic = unique("events");
+  const std::uint64_t ms = to_wire_ns(CommonClock::now()) / 1'000'000 + 4000;
+  const std::string start_at =
+      std::to_string(ms / 1000) + "." + std::to_string(1000 + ms % 1000).substr(1);
+  const auto rgb_cfg = edited_config(
+      dir, "rgb_capture",
+      {{"../dds/evfuse_profiles.xml", kProfiles},
+       {"source: aravis", "source: files"},
+       {"path: \"\"", "path: " + (sim_ / "rgb").string()},
+       {"timestamps_csv: \"\"", "timestamps_csv: " + (sim_ / "rgb_timestamps.csv").string()},
+       {"wait_for_subscribers_s: 0 ", "wait_for_subscribers_s: 30 "},
+       {"start_at_unix_s: 0 ", "start_at_unix_s: " + start_at + " "},
+       {"topic: evfuse/rgb/image", "topic: " + rgb_topic}});
+  const auto ev_cfg = edited_config(
+      dir, "event_driver",
+      {{"../dds/evfuse_profiles.xml", kProfiles},
+       {"../../../shared/data/events/gen3_640x480.evt2.raw", (sim_ / "events.raw").string()},
+       {"evfuse/events/packets", ev_topic},
+       {"evfuse/events/triggers", unique("triggers")},
+       {"wait_for_subscribers_s: 5.0", "wait_for_subscribers_s: 30"},
+       {"start_at_unix_s: 0 ", "start_at_unix_s: " + start_at + " "},
+       {"match_settle_s: 0.5", "match_settle_s: 0"}});
+  const fs::path mcap = dir / "rec.mcap";
+  auto rec =
+      start({kEvfuse, "record", "--topics", rgb_topic + ":Image," + ev_topic + ":EventPacket",
+             "--out", mcap.string(), "--profiles", kProfiles, "--progress", "0"});
+  auto rgb = start({service_binary("rgb_capture"), "--config", rgb_cfg.string()});
+  auto driver = start({service_binary("event_driver"), "--config", ev_cfg.string()});
+  EXPECT_EQ(rgb.wait(milliseconds(60000)), 0) << rgb.err();
+  EXPECT_EQ(driver.wait(milliseconds(60000)), 0) << driver.err();
+  std::this_thread::sleep_for(milliseconds(500));
+  rec.signal(SIGINT);
+  ASSERT_EQ(rec.wait(milliseconds(30000)), 0) << rec.err();
+  const Outcome images =
+      run_evfuse({"mcap", "export", mcap.string(), "--topic", rgb_topic, "--sensor-clock", ev_topic,
+                  "--out", (dir / "rgb").string(), "--json"});
+  ASSERT_EQ(images.code, 0) << images.err;
+  EXPECT_EQ(nlohmann::json::parse(images.out)["messages"], 24);
+  const Outcome events = run_evfuse(
+      {"mcap", "export", mcap.string(), "--topic", ev_topic, "--out", (dir / "ev").string()});
+  ASSERT_EQ(events.code, 0) << events.err;
+  const Outcome l = run_evfuse(
+      {"label", "--rgb", (dir / "rgb").string(), "--rgb-timestamps",
+       (dir / "rgb/timestamps.csv").string(), "--events", (dir / "ev/events.raw").string(),
+       "--calibration", (sim_ / "calibration_gt.yaml").string(), "--model", kModel.string(),
+       "--out", (dir / "dataset").string(), "--quiet"},
+      milliseconds(300000));
+  ASSERT_EQ(l.code, 0) << l.err;
+  const auto stamps = read_stamps(sim_ / "rgb_timestamps.csv");
+  std::int64_t worst = 0;
+  for (const auto& [stem, t] : read_stamps(dir / "rgb/timestamps.csv")) {
+    worst = std::max(worst, std::abs(t - stamps.at(stem)));
+  }
+  std::cout << "largest stamp difference after the sensor-clock mapping: " << worst << " us\n";
+  // Both replays stamp by one schedule (start + recording time): the mapping is exact.
+  EXPECT_EQ(worst, 0);
+  for (const char* name : {"labels_rgb.json", "labels_eb.json"}) {
+    auto from_files = io::read_openlabel(dataset_ / name);
+    auto from_mcap = io::read_openlabel(dir / "dataset" / name);
+    ASSERT_TRUE(from_files && from_mcap);
+    ASSERT_EQ(from_mcap->frames.size(), from_files->frames.size()) << name;
+    for (std::size_t i = 0; i < from_files->frames.size(); ++i) {
+      const auto& a = from_files->frames[i];
+      const auto& b = from_mcap->frames[i];
+      EXPECT_EQ(a.index, b.index);
+      EXPECT_EQ(a.t, b.t);
+      ASSERT_EQ(a.objects.size(), b.objects.size()) << name << " frame " << a.index;
+      for (std::size_t k = 0; k < a.objects.size(); ++k) {
+        EXPECT_EQ(a.objects[k].box, b.objects[k].box) << name << " frame " << a.index;
+        EXPECT_EQ(a.objects[k].moving, b.objects[k].moving) << name << " frame " << a.index;
+      }
+      const std::string png = fs::path(a.image_file_name).filename().string();
+      const cv::Mat ea =
+          cv::imread((dataset_ / "frames/event" / png).string(), cv::IMREAD_UNCHANGED);
+      const cv::Mat eb =
+          cv::imread((dir / "dataset/frames/event" / png).string(), cv::IMREAD_UNCHANGED);
+      ASSERT_EQ(ea.size(), eb.size());
+      EXPECT_EQ(cv::countNonZero(ea != eb), 0) << png;
+    }
+  }
+}
+#endif
 
 /// One line on stderr, exit 2, nothing at --out and no staging folder beside it.
 void expect_refused(const Outcome& r, const fs::path& out, const std::string& message) {

@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <fstream>
 
 #include "evfuse/io/mcap.hpp"
@@ -274,6 +275,32 @@ TEST(RecordReplay, ExportsFramesEventsAndObjects) {
                            std::ifstream(dir.path / "img" / "timestamps.csv").rdbuf()),
                        std::istreambuf_iterator<char>(), '\n'),
             11);
+  // Every sample i shares one header stamp across topics and packet i starts at sensor time
+  // i * 1000 us: on the packets' sensor clock, image i is at exactly i * 1000 us.
+  auto sensor = run_evfuse({"mcap", "export", file, "--topic", prefix + "/rgb/image", "--out",
+                            (dir.path / "img_sensor").string(), "--sensor-clock",
+                            prefix + "/events/packets", "--json"});
+  ASSERT_EQ(sensor.code, 0) << sensor.err;
+  EXPECT_EQ(nlohmann::json::parse(sensor.out)["unmapped"], 0);
+  std::string expected_csv = "frame,t_us\n";
+  for (int i = 0; i < 10; ++i) {
+    char row[48];
+    std::snprintf(row, sizeof row, "%06d.png,%d\n", i, i * 1000);
+    expected_csv += row;
+  }
+  EXPECT_EQ(read_text(dir.path / "img_sensor" / "timestamps.csv"), expected_csv);
+  auto not_images =
+      run_evfuse({"mcap", "export", file, "--topic", prefix + "/health", "--out",
+                  (dir.path / "x").string(), "--sensor-clock", prefix + "/events/packets"});
+  EXPECT_EQ(not_images.code, 2);
+  EXPECT_NE(not_images.err.find("--sensor-clock: only for image topics"), std::string::npos)
+      << not_images.err;
+  auto no_packets = run_evfuse({"mcap", "export", file, "--topic", prefix + "/rgb/image", "--out",
+                                (dir.path / "x").string(), "--sensor-clock", prefix + "/health"});
+  EXPECT_EQ(no_packets.code, 2);
+  EXPECT_NE(no_packets.err.find("has no event-packet channel '" + prefix + "/health'"),
+            std::string::npos)
+      << no_packets.err;
   auto events = run_evfuse({"mcap", "export", file, "--topic", prefix + "/events/packets", "--out",
                             (dir.path / "ev").string(), "--json"});
   ASSERT_EQ(events.code, 0) << events.err;

@@ -102,6 +102,9 @@ void add_export(CLI::App& mcap_cmd, int& exit_code) {
   cmd->add_option("--topic", o->topic, "recorded topic")->required();
   cmd->add_option("-o,--out", *out, "output folder (created)")->required();
   cmd->add_option("--classes", *classes, "class-map YAML (default: the TUMTraf classes)");
+  cmd->add_option("--sensor-clock", o->sensor_clock,
+                  "images: t_us of timestamps.csv on the sensor clock of this event-packet topic "
+                  "(as its events.raw; for evfuse label / frames / calibrate)");
   cmd->add_flag("--json", *as_json, "print a JSON report");
   cmd->callback([o, file, out, classes, as_json, &exit_code] {
     o->file = *file;
@@ -117,7 +120,7 @@ void add_export(CLI::App& mcap_cmd, int& exit_code) {
     for (const auto& f : r->files) files.push_back(f.string());
     const json j = {{"topic", r->topic},       {"type", r->type},     {"format", r->format},
                     {"messages", r->messages}, {"errors", r->errors}, {"events", r->events},
-                    {"files", files}};
+                    {"unmapped", r->unmapped}, {"files", files}};
     if (*as_json) {
       std::cout << j.dump(2) << std::endl;
     } else {
